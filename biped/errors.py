@@ -1,0 +1,32 @@
+"""Exceptions a jump can raise while it is simulated."""
+
+from __future__ import annotations
+
+
+class JumpError(RuntimeError):
+    """A jump that cannot be simulated; says in which phase and at what time (s)."""
+
+    def __init__(self, message: str, phase: str, t: float):
+        super().__init__(message)
+        self.phase = phase
+        self.t = t
+
+
+class SingularSystemError(JumpError):
+    """The linear system of a phase is singular or ill-conditioned at time ``t``.
+
+    ``condition`` is the 1-norm condition number of the row-equilibrated matrix (inf if singular).
+    A straightened leg (all links in line) does it.
+    """
+
+    def __init__(self, phase: str, t: float, condition: float, formulation: str = "reduced"):
+        self.condition = condition
+        self.formulation = formulation
+        super().__init__(
+            f"{phase} phase: the {formulation} linear system is singular or ill-conditioned at "
+            f"t = {t:.6f} s (condition number {condition:.3e}); the links may be in line",
+            phase, t)
+
+
+class UnreachableMotionError(JumpError):
+    """The prescribed motion cannot be reached (e.g. no upward velocity at takeoff)."""

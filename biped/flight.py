@@ -1,0 +1,103 @@
+"""The flight phase (paper Sec. III-B): ballistic CoM, planned foot, zero angular momentum.
+
+Eqs. (3)-(9) and (17)-(21) at velocity level, A(q) qd = b(q, t), integrated by RK4 from the takeoff
+configuration over 0 <= tau <= Tf = 2 vy_cm0 / g in ceil(Tf / dt) equal steps (MODEL.md). As in the
+stance, a ``"body"`` formulation (12 coordinates, the paper's) and a ``"reduced"`` one (joint angles;
+the ankle follows x0 = x_cm(t) - d(theta) and the CoM is exactly ballistic).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .errors import SingularSystemError, UnreachableMotionError
+from .gap import GapPolynomials
+from .generated import batched, scalar
+from .kinematics import body_accelerations, body_coordinates, body_velocities, centre_of_mass, com_offset
+from .linear_systems import MAX_CONDITION, solve3, solve3_batched, solve_dense
+from .parameters import Parameters
+from .rk4 import integrate
+from .stance import PhaseMotion, check_conditions, check_formulation, finite_check
+
+
+def takeoff_gap(q, qd, params: Parameters) -> GapPolynomials:
+    """The gap polynomials fixed by the takeoff state ``q``, ``qd`` (12,), MODEL.md's conditions."""
+    com, v = centre_of_mass(q, params)[0], centre_of_mass(qd, params)[0]
+    if not v[1] > 0.0:
+        raise UnreachableMotionError(
+            f"flight phase: the CoM leaves the stance with vertical velocity {v[1]:.6g} m/s <= 0, so "
+            "there is no flight (try a larger Ts or the other profile)", "flight", params.Ts)
+    return GapPolynomials.solve(com[0] - q[0], com[1] - q[1], v[0], v[1], params.g, params.kappa_x, params.kappa_y)
+
+
+def flight_times(Tf: float, dt: float) -> np.ndarray:
+    """tau of every flight sample, s: [0, Tf] in ceil(Tf / dt) equal steps."""
+    n = max(1, int(np.ceil(Tf / dt - 1e-9)))
+    return Tf * np.arange(n + 1) / n
+
+
+def _rate_coefficients(coefficients):
+    """Coefficients of the derivative, as Python floats, highest power first (for Horner)."""
+    c = [k * a for k, a in enumerate(np.asarray(coefficients).tolist())][1:]
+    return c[::-1]
+
+
+def _horner(coefficients, x):
+    result = 0.0
+    for a in coefficients:
+        result = result * x + a
+    return result
+
+
+def simulate_flight(params: Parameters, takeoff: PhaseMotion, formulation: str = "reduced"):
+    """The flight from the last sample of ``takeoff`` (the stance). Returns ``(PhaseMotion, gap)``.
+
+    The flight's times are absolute: t = Ts + tau.
+    """
+    check_formulation(formulation)
+    q0, qd0, t0 = takeoff.q[-1], takeoff.qd[-1], float(takeoff.t[-1])
+    gap = takeoff_gap(q0, qd0, params)
+    tau = flight_times(gap.Tf, params.dt)
+    c = params.model_constants
+    g = params.g
+    com0, v0 = centre_of_mass(q0, params)[0], centre_of_mass(qd0, params)[0]
+    vx0, vy0 = float(v0[0]), float(v0[1])
+    rx, ry = _rate_coefficients(gap.bx), _rate_coefficients(gap.ay)
+    gx_d, gy_d = gap.x(tau, 1), gap.y(tau, 1)
+    gx_dd, gy_dd = gap.x(tau, 2), gap.y(tau, 2)
+
+    if formulation == "reduced":
+        def rates(s, th):
+            w0, w1, w2, condition = solve3(scalar.flight_reduced(th.tolist(), _horner(rx, s), _horner(ry, s), c))
+            if not condition < MAX_CONDITION:
+                raise SingularSystemError("flight", t0 + s, condition, formulation)
+            return np.array([w0, w1, w2])
+
+        theta = integrate(rates, tau, q0[[5, 8, 11]], finite_check("flight"))
+        theta_d, condition = solve3_batched(batched.flight_reduced(theta.T, gx_d, gy_d, c))
+        check_conditions(condition, t0 + tau, "flight", formulation)
+        theta_dd, condition = solve3_batched(batched.flight_reduced_acceleration(theta.T, theta_d.T, gx_dd, gy_dd, c))
+        check_conditions(condition, t0 + tau, "flight", formulation)
+        com = np.stack([com0[0] + vx0 * tau, com0[1] + vy0 * tau - 0.5 * g * tau**2], axis=1)
+        com_d = np.stack([np.full_like(tau, vx0), vy0 - g * tau], axis=1)
+        ankle = com - com_offset(theta, params)
+        ankle_d = com_d - np.stack([gx_d, gy_d], axis=1)
+        ankle_dd = np.stack([-gx_dd, -g - gy_dd], axis=1)
+        motion = PhaseMotion(t0 + tau, body_coordinates(theta, ankle, params),
+                             body_velocities(theta, theta_d, ankle_d, params),
+                             body_accelerations(theta, theta_d, theta_dd, ankle_dd, params))
+        return motion, gap
+
+    def rates(s, x):
+        v, condition = solve_dense(scalar.flight_body(x.tolist(), vx0, vy0 - g * s,
+                                                      _horner(rx, s), _horner(ry, s), c), 12)
+        if not condition < MAX_CONDITION:
+            raise SingularSystemError("flight", t0 + s, condition, formulation)
+        return v
+
+    q = integrate(rates, tau, q0, finite_check("flight"))
+    qd, condition = solve_dense(batched.flight_body(q.T, vx0, vy0 - g * tau, gx_d, gy_d, c), 12)
+    check_conditions(condition, t0 + tau, "flight", formulation)
+    qdd, condition = solve_dense(batched.flight_body_acceleration(q.T, qd.T, gx_dd, gy_dd, c), 12)
+    check_conditions(condition, t0 + tau, "flight", formulation)
+    return PhaseMotion(t0 + tau, q, qd, qdd), gap

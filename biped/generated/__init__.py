@@ -1,0 +1,1 @@
+"""Numeric source generated from :mod:`biped.equations` (see :mod:`biped.codegen`)."""

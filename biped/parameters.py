@@ -1,0 +1,159 @@
+"""The model's parameters: one frozen object, checked when it is made.
+
+Defaults are those of ``MODEL.md`` ("Default parameters"); the paper itself gives no link lengths,
+masses or stance time. Names are the same in code, on the command line and in every file.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+PROFILES = ("paper", "zero-force")
+
+#: The paper's two initial configurations (Sec. III-A), joint angles from the +x axis in rad.
+CONFIGURATIONS = {
+    "config1": {"phi1": math.pi / 3 - 0.1, "phi2": math.pi, "phi3": 0.0},
+    "config2": {"phi1": math.pi / 3 + 0.02, "phi2": math.pi, "phi3": 0.0},
+}
+
+LENGTHS = ("l0", "l1", "l2", "l3")
+MASSES = ("m0", "m1", "m2", "m3")
+INERTIAS = ("I0", "I1", "I2", "I3")
+
+
+@dataclass(frozen=True)
+class Parameters:
+    """Every parameter of one jump.
+
+    Lengths in m, masses in kg, inertias in kg m^2 about each link's centre of mass (uniform bars,
+    ``I_i = m_i l_i**2 / 12``, unless given), ``g`` in m/s^2, times in s, angles in rad.
+    ``profile`` names the vertical CoM acceleration of the stance (eq. 12): ``"paper"`` or
+    ``"zero-force"`` (see :mod:`biped.profiles`). ``kappa_y``/``kappa_x`` are the gap ratios at the
+    apex of the flight (MODEL.md, flight phase). ``dt`` is the largest RK4 step.
+    """
+
+    l0: float = 0.2  # m, foot (flat bar centred on the ankle)
+    l1: float = 0.5  # m, shank
+    l2: float = 0.5  # m, thigh
+    l3: float = 0.6  # m, torso
+    m0: float = 1.0  # kg, foot
+    m1: float = 3.0  # kg, shank
+    m2: float = 5.0  # kg, thigh
+    m3: float = 20.0  # kg, torso
+    I0: float | None = None  # kg m^2, derived m0 l0^2 / 12 unless given
+    I1: float | None = None
+    I2: float | None = None
+    I3: float | None = None
+    g: float = 9.81  # m/s^2
+    Ts: float = 0.203  # s, stance time
+    profile: str = "paper"
+    kappa_y: float = 0.8  # vertical gap at the apex / at takeoff
+    kappa_x: float = 1.0  # horizontal gap at the apex / at takeoff
+    dt: float = 1e-3  # s, largest RK4 step
+    phi1: float = CONFIGURATIONS["config1"]["phi1"]  # rad, shank, initial
+    phi2: float = CONFIGURATIONS["config1"]["phi2"]  # rad, thigh, initial
+    phi3: float = CONFIGURATIONS["config1"]["phi3"]  # rad, torso, initial
+
+    def __post_init__(self):
+        for name in LENGTHS + MASSES + ("g", "Ts", "dt"):
+            object.__setattr__(self, name, _check_positive(name, getattr(self, name)))
+        for name, (mass, length) in zip(INERTIAS, zip(MASSES, LENGTHS)):
+            value = getattr(self, name)
+            if value is None:
+                value = getattr(self, mass) * getattr(self, length) ** 2 / 12.0
+                object.__setattr__(self, name, value)
+            else:
+                object.__setattr__(self, name, _check_positive(name, value))
+        for name in ("kappa_y", "kappa_x", "phi1", "phi2", "phi3"):
+            object.__setattr__(self, name, _check_finite(name, getattr(self, name)))
+        if not isinstance(self.profile, str) or self.profile not in PROFILES:
+            raise ValueError(f"profile: unknown profile {self.profile!r}; expected one of {', '.join(PROFILES)}")
+        if self.dt > self.Ts:
+            raise ValueError(f"dt: {self.dt!r} s is larger than the stance time Ts = {self.Ts!r} s")
+
+    # -- construction -------------------------------------------------------------------------
+    @classmethod
+    def names(cls) -> tuple[str, ...]:
+        """Every parameter name, in file order."""
+        return tuple(f.name for f in dataclasses.fields(cls))
+
+    @classmethod
+    def from_dict(cls, values: dict) -> "Parameters":
+        """Make parameters from a mapping; an unknown name raises ``ValueError`` naming it."""
+        unknown = sorted(set(values) - set(cls.names()))
+        if unknown:
+            raise ValueError(f"{unknown[0]}: unknown parameter (known: {' '.join(cls.names())})")
+        return cls(**values)
+
+    @classmethod
+    def configuration(cls, name: str | int, **changes) -> "Parameters":
+        """The paper's initial configuration ``name`` (``"config1"``, ``"config2"``, 1 or 2)."""
+        key = f"config{name}" if isinstance(name, int) or str(name).isdigit() else str(name)
+        if key not in CONFIGURATIONS:
+            raise ValueError(f"config: unknown configuration {name!r}; expected one of {', '.join(CONFIGURATIONS)}")
+        return cls.from_dict({**CONFIGURATIONS[key], **changes})
+
+    def replace(self, **changes) -> "Parameters":
+        """A copy with some values changed (checked like a new object).
+
+        Inertias that were derived from mass and length are derived again from the new values.
+        """
+        values = self.as_dict()
+        for name, mass, length in zip(INERTIAS, MASSES, LENGTHS):
+            derived = getattr(self, mass) * getattr(self, length) ** 2 / 12.0
+            if name not in changes and values[name] == derived:
+                values[name] = None
+        values.update(changes)
+        return type(self).from_dict(values)
+
+    def as_dict(self) -> dict:
+        """Every parameter by name, derived inertias included (plain floats and str)."""
+        return {name: getattr(self, name) for name in self.names()}
+
+    # -- derived values -----------------------------------------------------------------------
+    @property
+    def lengths(self) -> tuple[float, float, float, float]:
+        return (self.l0, self.l1, self.l2, self.l3)
+
+    @property
+    def masses(self) -> tuple[float, float, float, float]:
+        return (self.m0, self.m1, self.m2, self.m3)
+
+    @property
+    def inertias(self) -> tuple[float, float, float, float]:
+        return (self.I0, self.I1, self.I2, self.I3)
+
+    @property
+    def total_mass(self) -> float:
+        """m = m0 + m1 + m2 + m3, kg."""
+        return sum(self.masses)
+
+    @property
+    def initial_angles(self) -> tuple[float, float, float]:
+        return (self.phi1, self.phi2, self.phi3)
+
+    @property
+    def model_constants(self) -> tuple[float, ...]:
+        """(l0..l3, m0..m3, I0..I3, g): the constants every generated function takes."""
+        return self.lengths + self.masses + self.inertias + (self.g,)
+
+
+def _check_finite(name, value) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        try:
+            value = float(value)
+        except (TypeError, ValueError):
+            raise ValueError(f"{name}: {value!r} is not a number") from None
+    value = float(value)
+    if not math.isfinite(value):
+        raise ValueError(f"{name}: {value!r} is not finite")
+    return value
+
+
+def _check_positive(name, value):
+    number = _check_finite(name, value)
+    if number <= 0.0:
+        raise ValueError(f"{name}: {value!r} must be positive")
+    return number

@@ -1,0 +1,79 @@
+"""A jump as a record of plain numbers: what ``results.json`` and ``<name>.json`` hold.
+
+Names are those of the notebooks issue's ``results.json``: ``parameters`` (every parameter by name,
+derived inertias included), ``takeoff``, ``flight_time``, ``foot_horizontal_distance``,
+``foot_max_height``, ``com_max_height``, ``max_constraint_residual``, ``max_abs_angular_momentum``,
+``max_abs_zmp``, and ``paper`` with the paper's reported values where it reports any.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+import zipfile
+from pathlib import Path
+
+import numpy as np
+
+from .parameters import CONFIGURATIONS
+from .trajectory import Trajectory
+
+#: What the paper reports (Sec. IV), m. Configuration 2's height is "almost the same" as configuration 1's.
+PAPER = {
+    "config1": {"foot_horizontal_distance": 1.22, "foot_max_height": [0.9, 0.97]},
+    "config2": {"foot_horizontal_distance": 0.5, "foot_max_height": "almost the same as configuration 1"},
+}
+
+
+def paper_configuration(params) -> str | None:
+    """The paper's configuration these initial angles are, if any."""
+    for name, angles in CONFIGURATIONS.items():
+        if all(getattr(params, k) == v for k, v in angles.items()):
+            return name
+    return None
+
+
+def jump_record(trajectory: Trajectory) -> dict:
+    """The jump's parameters and outcomes, and the paper's values for its configuration."""
+    record = {"parameters": trajectory.params.as_dict(), "formulation": trajectory.formulation}
+    record.update(trajectory.outcomes())
+    config = paper_configuration(trajectory.params)
+    record["paper"] = PAPER.get(config, {})
+    return record
+
+
+def write_atomically(path: Path, write) -> None:
+    """Call ``write(temporary_path)``, then move the file into place: no partial file is ever seen."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=path.suffix)
+    os.close(fd)
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(tmp, 0o666 & ~umask)
+    try:
+        write(Path(tmp))
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def write_json(path: Path, data) -> None:
+    write_atomically(path, lambda p: p.write_text(json.dumps(data, indent=2) + "\n"))
+
+
+def write_npz(path: Path, arrays: dict[str, np.ndarray]) -> None:
+    """An uncompressed .npz (``numpy.load`` reads it) whose bytes depend on the arrays only.
+
+    ``numpy.savez`` stamps each member with the time of writing; here every member is dated 1980-01-01.
+    """
+    def write(p):
+        with zipfile.ZipFile(p, "w", compression=zipfile.ZIP_STORED) as archive:
+            for key, value in arrays.items():
+                info = zipfile.ZipInfo(f"{key}.npy", date_time=(1980, 1, 1, 0, 0, 0))
+                info.external_attr = 0o644 << 16
+                with archive.open(info, "w", force_zip64=True) as member:
+                    np.lib.format.write_array(member, np.asanyarray(value), allow_pickle=False)
+    write_atomically(path, write)

@@ -1,0 +1,39 @@
+"""The classical fourth-order Runge-Kutta method with fixed steps (the paper's integrator).
+
+A pure :func:`rk4_step` and a thin driver :func:`integrate`; fixed steps, so runs repeat exactly.
+The state may be any array (also a batch of shape (N, n) advanced at once).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def rk4_step(f, t, x, h):
+    """One RK4 step of x' = f(t, x) from t to t + h; returns x(t + h). ``h`` may be an array."""
+    k1 = f(t, x)
+    k2 = f(t + 0.5 * h, x + (0.5 * h) * k1)
+    k3 = f(t + 0.5 * h, x + (0.5 * h) * k2)
+    k4 = f(t + h, x + h * k3)
+    return x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+
+
+def integrate(f, times, x0, check=None, project=None):
+    """States at every time of ``times`` (shape (n,)), starting from ``x0`` at ``times[0]``.
+
+    ``project(t, x)``, if given, returns the state after each step moved back onto known invariants
+    (a correction of the size of the step's error, so the order stays 4). ``check(t, x)`` is called
+    after each step (to stop on non-finite values, say). Returns an array of shape (n,) + x0.shape.
+    """
+    x = np.asarray(x0, dtype=float)
+    out = np.empty((len(times),) + x.shape)
+    out[0] = x
+    for k in range(len(times) - 1):
+        t, h = float(times[k]), float(times[k + 1] - times[k])
+        x = rk4_step(f, t, x, h)
+        if project is not None:
+            x = project(times[k + 1], x)
+        if check is not None:
+            check(times[k + 1], x)
+        out[k + 1] = x
+    return out

@@ -1,0 +1,50 @@
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from biped.cli import main
+from biped.parameters import Parameters
+
+
+def test_jump_prints_and_writes(tmp_path, capsys):
+    assert main(["jump", "--config", "2", "--set", "kappa_y=0.7", "--output", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "foot horizontal distance" in out
+    data = np.load(tmp_path / "config2.npz")
+    assert set(data.files) == {"t", "q", "qd", "phase"} and data["q"].shape[1] == 12
+    record = json.loads((tmp_path / "config2.json").read_text())
+    assert set(Parameters.names()) <= set(record["parameters"])
+    assert record["parameters"]["kappa_y"] == 0.7 and record["parameters"]["I3"] == pytest.approx(0.6)
+    for key in ("takeoff", "flight_time", "foot_horizontal_distance", "foot_max_height", "com_max_height",
+                "max_constraint_residual", "max_abs_angular_momentum", "max_abs_zmp"):
+        assert key in record
+    assert len(data["t"]) == len(data["q"])
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--set", "Ts=-1"], "Ts: -1.0 must be positive"),
+    (["--set", "l1=0"], "l1: 0.0 must be positive"),
+    (["--set", "Tss=0.2"], "Tss: unknown parameter"),
+    (["--set", "profile=fast"], "profile: unknown profile 'fast'"),
+    (["--set", "m3=abc"], "m3: 'abc' is not a number"),
+    (["--set", "phi1=nan"], "phi1: nan is not finite"),
+    (["--config", "7"], "config: unknown configuration"),
+])
+def test_bad_values_exit_2_with_one_line_and_no_file(tmp_path, args, message):
+    out = tmp_path / "out"
+    result = subprocess.run([sys.executable, "-m", "biped", "jump", *args, "--output", str(out)],
+                            capture_output=True, text=True)
+    assert result.returncode == 2
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and message in lines[0]
+    assert not out.exists() or list(out.iterdir()) == []
+
+
+def test_singular_jump_exits_1_and_writes_nothing(tmp_path, capsys):
+    code = main(["jump", "--set", "phi1=1", "--set", "phi2=1", "--set", "phi3=1", "--output", str(tmp_path)])
+    assert code == 1
+    assert "condition number" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []
