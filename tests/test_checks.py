@@ -1,0 +1,63 @@
+import math
+
+import numpy as np
+import pytest
+
+from biped.checks import CheckLimits, check_jump, evaluate, joint_flexion, summary
+
+from conftest import jump
+
+
+def test_paper_profile_pushes_at_takeoff_zero_force_does_not(case):
+    r = jump(case)
+    checks = check_jump(r)
+    mg = r.params.total_mass * r.params.g
+    if r.params.profile == "paper":
+        assert checks["takeoff_vertical_grf"] == pytest.approx(2 * mg, rel=1e-9)
+        assert checks["takeoff_force_continuous"] is False
+    else:
+        assert abs(checks["takeoff_vertical_grf"]) < 1e-6 * mg
+        assert checks["takeoff_force_continuous"] is True
+
+
+def test_required_friction_is_the_com_direction(case):
+    # eq. (13): the reaction points from the foot centre to the CoM, so |R_x| / R_y = |x_cm| / y_cm
+    r = jump(case)
+    s = r.stance & (r.grf[:, 1] > 1.0)
+    assert summary(r)["required_friction"] == pytest.approx(np.max(np.abs(r.com[s, 0]) / r.com[s, 1]), rel=1e-9)
+
+
+def test_paper_jumps_pass(case):
+    checks = check_jump(jump(case))
+    assert checks["ok"] and checks["zmp_inside_support"] and checks["joint_limits_ok"]
+    assert checks["min_point_height"] >= -1e-9
+    assert set(checks) >= {"takeoff_vertical_grf", "min_vertical_grf", "required_friction", "zmp_inside_support",
+                           "min_point_height", "joint_limits_ok", "ok"}
+
+
+def test_failed_checks_are_flagged():
+    r = jump("config1-paper")
+    strict = CheckLimits(mu=0.1, hip_max=2.0)
+    checks = check_jump(r, strict)
+    assert not checks["friction_ok"] and not checks["joint_limits_ok"] and not checks["ok"]
+    extremes = summary(r)
+    extremes["min_vertical_grf"] = -5.0
+    extremes["min_point_height"] = -0.01
+    flags = evaluate(extremes, r.params.l0, r.params.total_mass * r.params.g)
+    assert not flags["unilateral_contact"] and not flags["above_ground"] and not flags["ok"]
+
+
+def test_flexion_is_continuous_and_zero_when_straight():
+    q = np.zeros((4, 12))
+    q[:, [5, 8, 11]] = [[1.0, 1.0, 1.0], [1.0, 1.0 + math.pi - 0.01, 1.0], [1.0, 1.0 + math.pi + 0.01, 1.0],
+                        [1.0, 1.0 + math.pi + 0.02, 1.0]]
+    flexion = joint_flexion(q)
+    assert flexion[0, 0] == 0.0 and flexion[0, 1] == 0.0
+    assert np.all(np.abs(np.diff(flexion[1:, 0])) < 0.05)  # no 2 pi jump across the fold
+
+
+def test_limits_are_checked():
+    with pytest.raises(ValueError, match="mu"):
+        CheckLimits(mu=0.0)
+    with pytest.raises(ValueError, match="knee_max"):
+        CheckLimits(knee_max=math.nan)
