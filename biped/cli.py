@@ -84,14 +84,17 @@ def run_jump(args) -> int:
     print(format_outcomes(record))
     if args.output is not None:
         write_outputs(args.output, name, trajectory, record)
-        print(f"wrote {args.output / name}.npz, .json")
+        print(f"wrote {args.output / name}.npz, .json, .rrd")
     return 0
 
 
 def write_outputs(directory: Path, name: str, trajectory, record) -> None:
-    """Every file of one jump, each written whole or not at all."""
+    """Every file of one jump, each written whole or not at all: .npz, .json and the Rerun .rrd."""
+    from .recording import write_recording  # imports rerun, which only this output needs
+
     write_npz(directory / f"{name}.npz", trajectory.arrays())
     write_json(directory / f"{name}.json", record)
+    write_recording(trajectory, directory / f"{name}.rrd", name)
 
 
 def main(argv=None) -> int:
