@@ -25,9 +25,65 @@ test: $(STAMP)
 generate: $(STAMP)
 	$(PY) -m biped.codegen
 
+# --- reports ----------------------------------------------------------------------------------------
+# One papermill run per file notebooks/runs/<notebook>/<run>.yaml (the run's parameters). Each executed
+# notebook depends on its notebook, its parameters, the package and the environment, so a second
+# `make reports` runs nothing and editing one notebook reruns only its runs. tools/run_notebook.py
+# stages a run's products and moves them into reports/ only when every cell has run.
+export PYTHONHASHSEED := 0
+export MPLBACKEND := Agg
+export RERUN_ANALYTICS := 0
+REPORTS := reports
+SOURCES := $(sort $(wildcard biped/*.py biped/generated/*.py)) matplotlibrc tools/run_notebook.py
+RUN_FILES := $(sort $(wildcard notebooks/runs/*/*.yaml))
+RUN_NAMES := $(basename $(notdir $(RUN_FILES)))
+EXECUTED := $(RUN_NAMES:%=$(REPORTS)/notebooks/%.ipynb)
+HTML := $(RUN_NAMES:%=$(REPORTS)/html/%.html)
+
+define RUN_RULE
+$(REPORTS)/notebooks/$(basename $(notdir $(1))).ipynb: notebooks/$(notdir $(patsubst %/,%,$(dir $(1)))).ipynb $(1) $(SOURCES) $(STAMP)
+	@$(PY) tools/run_notebook.py $$< $(1) $(REPORTS)
+endef
+$(foreach run,$(RUN_FILES),$(eval $(call RUN_RULE,$(run))))
+
+$(REPORTS)/html/%.html: $(REPORTS)/notebooks/%.ipynb
+	@rm -rf $(REPORTS)/.build/html-$* && mkdir -p $(REPORTS)/.build/html-$*
+	@$(VENV)/bin/jupyter nbconvert --to html --log-level WARN --output-dir $(REPORTS)/.build/html-$* $<
+	@mkdir -p $(REPORTS)/html && mv $(REPORTS)/.build/html-$*/$*.html $@ && rm -rf $(REPORTS)/.build/html-$*
+
+$(REPORTS)/results.json $(REPORTS)/index.html &: $(EXECUTED) $(HTML) biped/reports.py
+	@$(PY) -m biped.reports $(REPORTS)
+
+reports: $(REPORTS)/index.html
+
 clean:
-	rm -rf reports/notebooks reports/html reports/figures reports/data reports/recordings \
+	rm -rf reports/notebooks reports/html reports/figures reports/data reports/recordings reports/runs \
 	       reports/results.json reports/index.html reports/bench.json reports/.build
 
 distclean: clean
 	rm -rf $(VENV)
+
+# --- Rerun recordings -------------------------------------------------------------------------------
+# `make view RUN=config1` opens reports/recordings/config1.rrd in the native viewer; `make serve` serves
+# every recording with Rerun's own web viewer on 127.0.0.1 (for machines without a GPU). The rerun CLI
+# has no documented environment variable for its analytics: `rerun analytics disable` is its switch
+# (it writes Rerun's config file, ~/.config/rerun/analytics.json) and also silences its banner.
+RERUN := $(VENV)/bin/rerun
+RECORDINGS := reports/recordings
+RUN ?= config1
+WEB_PORT ?= 9090
+GRPC_PORT ?= 9876
+
+.PHONY: view serve
+
+view: $(STAMP)
+	@test -f $(RECORDINGS)/$(RUN).rrd || { echo "no $(RECORDINGS)/$(RUN).rrd: 'make reports' builds the recordings" \
+	    "(one jump: $(PY) -m biped jump --config 1 --output $(RECORDINGS))" >&2; exit 1; }
+	@$(RERUN) analytics disable >/dev/null
+	$(RERUN) $(RECORDINGS)/$(RUN).rrd
+
+serve: $(STAMP)
+	@ls $(RECORDINGS)/*.rrd >/dev/null 2>&1 || { echo "no recordings in $(RECORDINGS)/: 'make reports' builds them" >&2; exit 1; }
+	@$(RERUN) analytics disable >/dev/null
+	@echo "serving $(RECORDINGS)/*.rrd: open http://127.0.0.1:$(WEB_PORT)/?url=rerun%2Bhttp%3A%2F%2F127.0.0.1%3A$(GRPC_PORT)%2Fproxy (Ctrl-C stops)"
+	$(RERUN) --serve-web --bind 127.0.0.1 --port $(GRPC_PORT) --web-viewer-port $(WEB_PORT) $(RECORDINGS)/*.rrd

@@ -1,0 +1,2 @@
+# the derivation has no parameters but its output folder
+{}

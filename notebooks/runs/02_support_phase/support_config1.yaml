@@ -1,0 +1,5 @@
+run: support_config1
+config: config1
+phi1: 0.9471975511965976
+phi2: 3.141592653589793
+phi3: 0.0
