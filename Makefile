@@ -79,11 +79,11 @@ GRPC_PORT ?= 9876
 view: $(STAMP)
 	@test -f $(RECORDINGS)/$(RUN).rrd || { echo "no $(RECORDINGS)/$(RUN).rrd: 'make reports' builds the recordings" \
 	    "(one jump: $(PY) -m biped jump --config 1 --output $(RECORDINGS))" >&2; exit 1; }
-	@$(RERUN) analytics disable >/dev/null
+	@$(RERUN) analytics disable >/dev/null 2>&1 || true
 	$(RERUN) $(RECORDINGS)/$(RUN).rrd
 
 serve: $(STAMP)
 	@ls $(RECORDINGS)/*.rrd >/dev/null 2>&1 || { echo "no recordings in $(RECORDINGS)/: 'make reports' builds them" >&2; exit 1; }
-	@$(RERUN) analytics disable >/dev/null
+	@$(RERUN) analytics disable >/dev/null 2>&1 || true
 	@echo "serving $(RECORDINGS)/*.rrd: open http://127.0.0.1:$(WEB_PORT)/?url=rerun%2Bhttp%3A%2F%2F127.0.0.1%3A$(GRPC_PORT)%2Fproxy (Ctrl-C stops)"
 	$(RERUN) --serve-web --bind 127.0.0.1 --port $(GRPC_PORT) --web-viewer-port $(WEB_PORT) $(RECORDINGS)/*.rrd
