@@ -28,3 +28,39 @@ def jump(case: str, formulation: str = "reduced", **changes):
 @pytest.fixture(params=CASES)
 def case(request):
     return request.param
+
+
+# -- notebooks run headless, once per test session, with smoke parameters ----------------------------
+import subprocess  # noqa: E402
+import sys  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import yaml  # noqa: E402
+
+ROOT = Path(__file__).resolve().parent.parent
+RUN_FILES = sorted((ROOT / "notebooks" / "runs").glob("*/*.yaml"))
+
+
+def run_notebook(notebook: Path, parameters: dict, reports: Path, run: str):
+    """tools/run_notebook.py on ``notebook`` with ``parameters`` (written to a run file named ``run``)."""
+    folder = reports.parent / "run-files"
+    folder.mkdir(exist_ok=True)
+    run_file = folder / f"{run}.yaml"
+    run_file.write_text(yaml.safe_dump(parameters))
+    return subprocess.run([sys.executable, str(ROOT / "tools" / "run_notebook.py"), str(notebook), str(run_file),
+                           str(reports)], capture_output=True, text=True, timeout=600)
+
+
+@pytest.fixture(scope="session")
+def smoke_reports(tmp_path_factory):
+    """A reports/ folder made by every notebook run with ``smoke: true``, and its index."""
+    from biped.reports import build
+
+    reports = tmp_path_factory.mktemp("smoke") / "reports"
+    for run_file in RUN_FILES:
+        parameters = {**(yaml.safe_load(run_file.read_text()) or {}), "smoke": True}
+        notebook = ROOT / "notebooks" / f"{run_file.parent.name}.ipynb"
+        result = run_notebook(notebook, parameters, reports, run_file.stem)
+        assert result.returncode == 0, f"{notebook.name} ({run_file.stem}) failed:\n{result.stderr[-3000:]}"
+    build(reports)
+    return reports

@@ -47,16 +47,23 @@ def quiet_kernel():
                     print(line, file=sys.stderr)
 
 
-def failed_cell(executed: Path) -> str:
-    """'cell N: Error: message' for the first cell whose output is an error."""
+def failed_cell(executed: Path, notebook: Path) -> str:
+    """'cell N ("first line"): Error: message' for the first cell whose output is an error.
+
+    N counts the cells of the source notebook from 1 (papermill's injected cells are not counted).
+    """
     try:
         nb = nbformat.read(executed, as_version=4)
+        source_ids = [c.get("id") for c in nbformat.read(notebook, as_version=4).cells]
     except Exception:  # noqa: BLE001 - the partial notebook may be unreadable
         return "before any cell ran"
-    for n, cell in enumerate(nb.cells):
+    for cell in nb.cells:
         for output in cell.get("outputs", []):
             if output.get("output_type") == "error":
-                return f"cell {n} (In [{cell.get('execution_count')}]): {output['ename']}: {output['evalue']}"
+                where = (f"cell {source_ids.index(cell.get('id')) + 1}" if cell.get("id") in source_ids
+                         else "the injected parameters cell")
+                first = cell.source.strip().splitlines()[0][:60] if cell.source.strip() else ""
+                return f"{where} ({first!r}): {output['ename']}: {output['evalue']}"
     return "unknown cell"
 
 
@@ -77,7 +84,7 @@ def main(notebook: str, parameters_file: str, reports: str) -> int:
                                        cwd=str(notebook.parent), kernel_name="python3", progress_bar=False,
                                        log_output=False, request_save_on_cell_execute=False)
     except Exception as error:  # noqa: BLE001 - report any failure of the run, then fail
-        where = failed_cell(executed)
+        where = failed_cell(executed, notebook)
         print(f"[reports] FAILED {notebook} (run {run}) at {where}", file=sys.stderr)
         print(f"[reports] {type(error).__name__}; the partial notebook is {executed}; "
               f"nothing in {reports} was changed", file=sys.stderr)

@@ -1,0 +1,89 @@
+"""The notebooks: committed clean, each with one parameters cell, each running headless (smoke)."""
+
+import json
+
+import nbformat
+import numpy as np
+import pytest
+
+from conftest import ROOT, RUN_FILES, run_notebook
+
+NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb"))
+
+
+def test_notebooks_are_numbered_and_each_has_runs():
+    names = [nb.stem for nb in NOTEBOOKS]
+    assert names == sorted(names) and all(n[:2].isdigit() for n in names)
+    assert {f.parent.name for f in RUN_FILES} == set(names)
+
+
+@pytest.mark.parametrize("notebook", NOTEBOOKS, ids=lambda p: p.stem)
+def test_committed_without_outputs_with_one_parameters_cell(notebook):
+    nb = nbformat.read(notebook, as_version=4)
+    code = [c for c in nb.cells if c.cell_type == "code"]
+    assert all(not c.outputs and c.execution_count is None for c in code), "strip outputs before committing"
+    tagged = [c for c in code if "parameters" in c.metadata.get("tags", [])]
+    assert len(tagged) == 1
+    assert "smoke" in tagged[0].source and "output" in tagged[0].source
+    # literals only: every line is a comment or `name = literal`
+    import ast
+    for statement in ast.parse(tagged[0].source).body:
+        assert isinstance(statement, ast.Assign) and isinstance(statement.value, ast.Constant), ast.dump(statement)
+
+
+@pytest.mark.parametrize("run_file", RUN_FILES, ids=lambda p: p.stem)
+def test_run_files_name_only_parameters_of_their_notebook(run_file):
+    import yaml
+    nb = nbformat.read(ROOT / "notebooks" / f"{run_file.parent.name}.ipynb", as_version=4)
+    cell = next(c for c in nb.cells if "parameters" in c.metadata.get("tags", []))
+    import ast
+    names = {s.targets[0].id for s in ast.parse(cell.source).body}
+    assert set(yaml.safe_load(run_file.read_text()) or {}) <= names
+
+
+def test_derivation_notebook_ran_and_drew_the_jacobian(smoke_reports):
+    assert (smoke_reports / "notebooks" / "derivation.ipynb").exists()
+    assert (smoke_reports / "figures" / "derivation_jacobian_sparsity.png").stat().st_size > 1000
+
+
+@pytest.mark.parametrize("config", ["config1", "config2"])
+def test_support_notebook_wrote_figs_2_and_3(smoke_reports, config):
+    for stem in (f"fig2_com_{config}", f"fig3_support_{config}", f"stance_quantities_{config}"):
+        for suffix in (".png", ".svg"):
+            assert (smoke_reports / "figures" / f"{stem}{suffix}").stat().st_size > 1000
+
+
+@pytest.mark.parametrize("config, figure", [("config1", 4), ("config2", 5)])
+def test_jump_notebook_wrote_figures_data_and_record(smoke_reports, config, figure):
+    for stem in (f"fig{figure}_jump_{config}", f"paths_{config}", f"gap_{config}"):
+        assert (smoke_reports / "figures" / f"{stem}.png").exists() and (smoke_reports / "figures" / f"{stem}.svg").exists()
+    data = np.load(smoke_reports / "data" / f"{config}.npz")
+    assert data["q"].shape == (len(data["t"]), 12) and data["qd"].shape == data["q"].shape
+    assert set(np.unique(data["phase"])) == {0, 1}
+    record = json.loads((smoke_reports / "runs" / f"{config}.json").read_text())
+    assert record["parameters"]["phi1"] == pytest.approx({"config1": np.pi / 3 - 0.1, "config2": np.pi / 3 + 0.02}[config])
+
+
+def test_calibration_notebook_fitted(smoke_reports):
+    record = json.loads((smoke_reports / "runs" / "calibration.json").read_text())
+    assert set(record) >= {"fit", "defaults", "elasticities"}
+    assert 0.1 <= record["fit"]["Ts"] <= 0.4
+    assert (smoke_reports / "figures" / "calibration_sensitivity_config1.png").exists()
+
+
+def test_a_failing_cell_names_notebook_and_cell_and_changes_nothing(tmp_path):
+    nb = nbformat.v4.new_notebook()
+    nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
+    params = nbformat.v4.new_code_cell("output = ''\nsmoke = False")
+    params.metadata["tags"] = ["parameters"]
+    nb.cells = [params,
+                nbformat.v4.new_code_cell("from pathlib import Path\n(Path(output) / 'figures').mkdir()\n"
+                                          "(Path(output) / 'figures' / 'half.png').write_text('x')"),
+                nbformat.v4.new_code_cell("raise RuntimeError('deliberate failure')")]
+    notebook = tmp_path / "99_broken.ipynb"
+    nbformat.write(nb, notebook)
+    reports = tmp_path / "reports"
+    result = run_notebook(notebook, {}, reports, "broken")
+    assert result.returncode != 0
+    assert "99_broken.ipynb" in result.stderr and "cell 3" in result.stderr and "deliberate failure" in result.stderr
+    assert not (reports / "figures").exists() and not (reports / "notebooks").exists()
