@@ -413,3 +413,32 @@ def reduced_flight_acceleration_system():
         rows.append(sp.expand(rate))
     A2, b2 = sp.linear_eq_to_matrix(rows, list(theta_dd))
     return A2, b2, [f"{label}'" for label in labels]
+
+
+# -- Inverse dynamics by Lagrange's equations (an independent check of biped.inverse_dynamics) -------
+
+def lagrange_equations():
+    """Lagrange's equations of the free chain, d/dt dT/ds' - dT/ds + dV/ds = Q_s.
+
+    Generalised coordinates s = (x0, y0, phi0, phi1, phi2, phi3): the foot's centre (= the ankle), the
+    foot's angle and the three link angles; eqs. (4)-(9) hold by construction. With joint torques
+    tau1..tau3 (ankle, knee, hip; link below on link above, CCW), the ground's force R at the foot
+    centre and its moment M there, the generalised forces are
+    Q = (R_x, R_y, M - tau1, tau1 - tau2, tau2 - tau3, tau3). Returns ``(s, s_d, s_dd, E)`` with E the
+    6 left sides, in the symbols of ``q``, ``qd``, ``qdd``.
+    """
+    s = sp.Matrix([q[0], q[1], q[2], q[5], q[8], q[11]])
+    s_d = sp.Matrix([qd[0], qd[1], qd[2], qd[5], qd[8], qd[11]])
+    s_dd = sp.Matrix([qdd[0], qdd[1], qdd[2], qdd[5], qdd[8], qdd[11]])
+    body = body_from_angles((q[0], q[1]))
+    body[2] = q[2]
+    velocity = body.jacobian(s) * s_d
+    T = sum(m[i] * (velocity[3 * i] ** 2 + velocity[3 * i + 1] ** 2) / 2 + I[i] * velocity[3 * i + 2] ** 2 / 2
+            for i in range(4))
+    V = sum(m[i] * g * body[3 * i + 1] for i in range(4))
+    E = []
+    for k in range(6):
+        momentum = sp.diff(T, s_d[k])
+        rate = sum(sp.diff(momentum, a) * b for a, b in zip(list(s) + list(s_d), list(s_d) + list(s_dd)))
+        E.append(sp.expand(rate - sp.diff(T, s[k]) + sp.diff(V, s[k])))
+    return s, s_d, s_dd, sp.Matrix(E)
