@@ -11,7 +11,8 @@ Entities (x forward, y up, z out of the sagittal plane; m, rad):
   the link's own frame;
 - ``/biped/joints`` (ankle, knee, hip, head end), ``/biped/com`` and its trail ``/biped/com_trail``,
   ``/biped/zmp`` and ``/biped/support_polygon`` (stance only), ``/biped/planned_foot_path`` (the
-  flight's ankle path of eqs. (15)-(20), from takeoff on), ``/ground``;
+  flight's ankle path of eqs. (15)-(20), from takeoff on), ``/ground``; the points are drawn at
+  z = :data:`FRONT`, in front of the bars;
 - ``/strobe``: stick figures every :data:`STROBE_INTERVAL` s and at takeoff and landing (the paper's
   Figs. 3-5), seen through a visible time range;
 - ``/plots/...``: ``Scalars`` (see :func:`time_series`); ``/events``: text at takeoff and landing.
@@ -45,13 +46,16 @@ LINK_COLORS = {"foot": (230, 25, 75), "shank": (60, 180, 75), "thigh": (255, 200
 
 #: Drawn thickness of each link in the sagittal plane and across it, m (drawing only, not the model).
 LINK_THICKNESS = {"foot": 0.03, "shank": 0.04, "thigh": 0.05, "torso": 0.08}
-LINK_DEPTH = 0.06
+LINK_DEPTH = 0.04
+#: z of the points drawn over the links (joints, CoM, ZMP), m: in front of the bars, seen from +z.
+FRONT = LINK_DEPTH / 2 + 0.005
 
 #: Time between two stroboscopic stick figures, s.
 STROBE_INTERVAL = 0.05
 
 JOINTS = ("ankle", "knee", "hip", "head")
-STROBE_COLOR = (170, 170, 185)
+JOINT_COLOR = (40, 40, 40)
+STROBE_COLOR = (110, 110, 125)
 COM_COLOR = (240, 50, 230)
 ZMP_COLOR = (245, 130, 48)
 PLAN_COLOR = (70, 240, 240)
@@ -261,12 +265,12 @@ def log_jump(trajectory: Trajectory, stream: rr.RecordingStream, name: str) -> N
                                                      rotation_axis_angle=_about_z(angles[:, i])))
 
     joints = np.stack([trajectory.joints[j] for j in JOINTS], axis=1)  # (N, 4, 2)
-    joints3 = np.concatenate([joints, np.zeros((n, 4, 1))], axis=2).reshape(-1, 3)
-    static("/biped/joints", rr.Points3D.from_fields(labels=list(JOINTS), colors=[(255, 255, 255)] * 4,
-                                                   radii=[0.02, 0.02, 0.02, 0.015], show_labels=False))
+    joints3 = np.concatenate([joints, np.full((n, 4, 1), FRONT)], axis=2).reshape(-1, 3)
+    static("/biped/joints", rr.Points3D.from_fields(labels=list(JOINTS), colors=[JOINT_COLOR] * 4,
+                                                   radii=[0.022, 0.022, 0.022, 0.018], show_labels=False))
     send("/biped/joints", at(every), rr.Points3D.columns(positions=joints3).partition(np.full(n, 4)))
 
-    com3 = np.column_stack([trajectory.com, np.zeros(n)])
+    com3 = np.column_stack([trajectory.com, np.full(n, FRONT)])
     static("/biped/com", rr.Points3D.from_fields(colors=[COM_COLOR], radii=[0.03], labels=["CoM"]))
     send("/biped/com", at(every), rr.Points3D.columns(positions=com3))
     static("/biped/com_trail", rr.Points3D.from_fields(colors=[COM_COLOR], radii=[0.006]))
@@ -275,7 +279,7 @@ def log_jump(trajectory: Trajectory, stream: rr.RecordingStream, name: str) -> N
     # The ZMP and the support polygon exist in stance only: an empty batch after the stance clears them.
     zmp_steps = np.flatnonzero(trajectory.zmp_mask)
     end = zmp_steps[-1] + 1
-    zmp3 = np.column_stack([trajectory.zmp, np.zeros((len(zmp_steps), 2))])
+    zmp3 = np.column_stack([trajectory.zmp, np.zeros(len(zmp_steps)), np.full(len(zmp_steps), FRONT)])
     static("/biped/zmp", rr.Points3D.from_fields(colors=[ZMP_COLOR], radii=[0.025], labels=["ZMP"]))
     send("/biped/zmp", at(np.append(zmp_steps, end)),
          rr.Points3D.columns(positions=zmp3).partition(np.append(np.ones(len(zmp_steps), int), 0)))
@@ -306,15 +310,16 @@ def log_jump(trajectory: Trajectory, stream: rr.RecordingStream, name: str) -> N
     send("/events", at(list(steps)), rr.TextLog.columns(text=list(texts), level=["INFO"] * len(texts)))
 
 
+_AXIS_ANGLE_TYPE = RotationAxisAngleBatch([rr.RotationAxisAngle(axis=(0.0, 0.0, 1.0), radians=0.0)]
+                                          ).as_arrow_array().type
+
+
 def _about_z(angles) -> pa.Array:
     """Rotations by ``angles`` (n,), rad, about +z as one Arrow array: one Python object per step
     (``rr.RotationAxisAngle``) would cost more than the rest of the recording."""
     axes = Vec3DBatch(np.broadcast_to([0.0, 0.0, 1.0], (len(angles), 3))).as_arrow_array()
     return pa.StructArray.from_arrays([axes, pa.array(np.asarray(angles, dtype=np.float32))],
                                       fields=list(_AXIS_ANGLE_TYPE))
-
-
-_AXIS_ANGLE_TYPE = RotationAxisAngleBatch([rr.RotationAxisAngle(axis=(0.0, 0.0, 1.0), radians=0.0)]).as_arrow_array().type
 
 
 def write_recording(trajectory: Trajectory, path, name: str | None = None) -> Path:
