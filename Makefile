@@ -48,7 +48,7 @@ $(foreach run,$(RUN_FILES),$(eval $(call RUN_RULE,$(run))))
 
 $(REPORTS)/html/%.html: $(REPORTS)/notebooks/%.ipynb
 	@rm -rf $(REPORTS)/.build/html-$* && mkdir -p $(REPORTS)/.build/html-$*
-	@$(VENV)/bin/jupyter nbconvert --to html --log-level WARN --output-dir $(REPORTS)/.build/html-$* $<
+	@$(VENV)/bin/jupyter nbconvert --to html --log-level ERROR --output-dir $(REPORTS)/.build/html-$* $<
 	@mkdir -p $(REPORTS)/html && mv $(REPORTS)/.build/html-$*/$*.html $@ && rm -rf $(REPORTS)/.build/html-$*
 
 $(REPORTS)/results.json $(REPORTS)/index.html &: $(EXECUTED) $(HTML) biped/reports.py

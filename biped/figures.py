@@ -193,3 +193,19 @@ def fig_sensitivity(names, elasticities: dict, title: str):
     ax.set(ylabel="d ln(outcome) / d ln(parameter)", title=title)
     ax.legend(fontsize=8)
     return fig
+
+
+def fig_joint_loads(trajectory, loads, title: str):
+    """Joint torques and powers (inverse dynamics) over the jump; takeoff dotted."""
+    r = trajectory
+    fig, (a, b) = plt.subplots(1, 2, figsize=(11, 3.6), constrained_layout=True)
+    for k, name in enumerate(("ankle", "knee", "hip")):
+        a.plot(r.t, loads.torque[:, k], label=name)
+        b.plot(r.t, loads.power[:, k] / 1e3, label=name)
+    for ax in (a, b):
+        ax.axvline(r.t[r.takeoff_index], color="0.6", ls=":", lw=1)
+        ax.legend(fontsize=8)
+    a.set(xlabel="t (s)", ylabel="torque (N m)", title="Joint torques (link below on link above)")
+    b.set(xlabel="t (s)", ylabel="power (kW)", title="Joint power")
+    fig.suptitle(title)
+    return fig
