@@ -16,8 +16,7 @@ from .generated import batched, scalar
 from .kinematics import body_accelerations, body_coordinates, body_velocities, centre_of_mass, com_offset
 from .linear_systems import MAX_CONDITION, solve3, solve3_batched, solve_dense
 from .parameters import Parameters
-from .rk4 import integrate
-from .stance import PhaseMotion, check_conditions, check_formulation, finite_check
+from .stance import PhaseMotion, check_conditions, check_formulation, integrate_phase
 
 
 def takeoff_gap(q, qd, params: Parameters) -> GapPolynomials:
@@ -73,7 +72,7 @@ def simulate_flight(params: Parameters, takeoff: PhaseMotion, formulation: str =
                 raise SingularSystemError("flight", t0 + s, condition, formulation)
             return np.array([w0, w1, w2])
 
-        theta = integrate(rates, tau, q0[[5, 8, 11]], finite_check("flight"))
+        theta = integrate_phase(rates, tau, q0[[5, 8, 11]], "flight", t_offset=t0)
         theta_d, condition = solve3_batched(batched.flight_reduced(theta.T, gx_d, gy_d, c))
         check_conditions(condition, t0 + tau, "flight", formulation)
         theta_dd, condition = solve3_batched(batched.flight_reduced_acceleration(theta.T, theta_d.T, gx_dd, gy_dd, c))
@@ -95,7 +94,7 @@ def simulate_flight(params: Parameters, takeoff: PhaseMotion, formulation: str =
             raise SingularSystemError("flight", t0 + s, condition, formulation)
         return v
 
-    q = integrate(rates, tau, q0, finite_check("flight"))
+    q = integrate_phase(rates, tau, q0, "flight", t_offset=t0)
     qd, condition = solve_dense(batched.flight_body(q.T, vx0, vy0 - g * tau, gx_d, gy_d, c), 12)
     check_conditions(condition, t0 + tau, "flight", formulation)
     qdd, condition = solve_dense(batched.flight_body_acceleration(q.T, qd.T, gx_dd, gy_dd, c), 12)

@@ -46,14 +46,25 @@ def check_formulation(formulation: str) -> None:
         raise ValueError(f"formulation: unknown formulation {formulation!r}; expected one of {', '.join(FORMULATIONS)}")
 
 
-def finite_check(phase: str):
-    """A ``check`` for :func:`biped.rk4.integrate` that stops on a non-finite state."""
+def integrate_phase(rates, times, x0, phase: str, project=None, t_offset: float = 0.0):
+    """:func:`biped.rk4.integrate`, stopping with a :class:`JumpError` when the motion diverges.
+
+    A state that is not finite, or arithmetic that overflows in the scalar functions, names the phase
+    and the time (s; ``t_offset`` is added to ``times`` for the message).
+    """
+    reached = [float(times[0])]
 
     def check(t, x):
+        reached[0] = float(t)
         if not np.all(np.isfinite(x)):
-            raise JumpError(f"{phase} phase: the state became non-finite at t = {float(t):.6f} s", phase, float(t))
+            raise JumpError(f"{phase} phase: the state became non-finite at t = {t_offset + float(t):.6f} s",
+                            phase, t_offset + float(t))
 
-    return check
+    try:
+        return integrate(rates, times, x0, check, project)
+    except (OverflowError, ZeroDivisionError) as error:
+        t = t_offset + reached[0]
+        raise JumpError(f"{phase} phase: the motion diverges after t = {t:.6f} s ({error})", phase, t) from None
 
 
 def check_conditions(condition, times, phase: str, formulation: str) -> None:
@@ -93,7 +104,7 @@ def simulate_stance(params: Parameters, formulation: str = "reduced") -> PhaseMo
             a, b = (vv * miss_u - uv * miss_v) / det, (uu * miss_v - uv * miss_u) / det
             return np.array(th + [w[k] + a * u[k] + b * v[k] for k in range(3)])
 
-        states = integrate(rates, times, np.concatenate([theta0, np.zeros(3)]), finite_check("stance"), project)
+        states = integrate_phase(rates, times, np.concatenate([theta0, np.zeros(3)]), "stance", project)
         theta, theta_d = states[:, :3], states[:, 3:]
         theta_dd, condition = solve3_batched(
             batched.stance_reduced(theta.T, theta_d.T, com_acceleration(times, Ts, g, profile), c))
@@ -111,7 +122,7 @@ def simulate_stance(params: Parameters, formulation: str = "reduced") -> PhaseMo
         return np.concatenate([x[12:], acc])
 
     q0 = body_coordinates(theta0, np.zeros(2), params)[0]
-    states = integrate(rates, times, np.concatenate([q0, np.zeros(12)]), finite_check("stance"))
+    states = integrate_phase(rates, times, np.concatenate([q0, np.zeros(12)]), "stance")
     q, qd = states[:, :12], states[:, 12:]
     qdd, condition = solve_dense(batched.stance_body(q.T, qd.T, com_acceleration(times, Ts, g, profile), c), 12)
     check_conditions(condition, times, "stance", formulation)
