@@ -76,6 +76,36 @@ def solve3_batched(entries):
     return x, condition
 
 
+def solve3_columns(entries):
+    """:func:`solve3` for arrays, entry by entry: the same operations in the same order.
+
+    Each of the 12 entries is an array of shape (N,) (or a number that broadcasts). Returns
+    ``(x0, x1, x2, condition)``, arrays of shape (N,); where the matrix is singular (or an entry is not
+    finite) the condition is inf and ``x`` is not meaningful. Unlike :func:`solve3_batched` nothing is
+    stacked, which makes it several times faster for the batched engine's many small calls.
+    """
+    a, b, c, d, e, f, g, h, i, r0, r1, r2 = entries
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        s0 = np.maximum(np.maximum(np.abs(a), np.abs(b)), np.abs(c))
+        s1 = np.maximum(np.maximum(np.abs(d), np.abs(e)), np.abs(f))
+        s2 = np.maximum(np.maximum(np.abs(g), np.abs(h)), np.abs(i))
+        a, b, c, r0 = a / s0, b / s0, c / s0, r0 / s0
+        d, e, f, r1 = d / s1, e / s1, f / s1, r1 / s1
+        g, h, i, r2 = g / s2, h / s2, i / s2, r2 / s2
+        adj, det = _adjugate3(a, b, c, d, e, f, g, h, i)
+        norm_a = np.maximum(np.maximum(np.abs(a) + np.abs(d) + np.abs(g), np.abs(b) + np.abs(e) + np.abs(h)),
+                            np.abs(c) + np.abs(f) + np.abs(i))
+        norm_adj = np.maximum(np.maximum(np.abs(adj[0]) + np.abs(adj[3]) + np.abs(adj[6]),
+                                         np.abs(adj[1]) + np.abs(adj[4]) + np.abs(adj[7])),
+                              np.abs(adj[2]) + np.abs(adj[5]) + np.abs(adj[8]))
+        condition = norm_a * norm_adj / np.abs(det)
+        x0 = (adj[0] * r0 + adj[1] * r1 + adj[2] * r2) / det
+        x1 = (adj[3] * r0 + adj[4] * r1 + adj[5] * r2) / det
+        x2 = (adj[6] * r0 + adj[7] * r1 + adj[8] * r2) / det
+    condition = np.where(condition < np.inf, condition, np.inf)  # nan (0/0, non-finite entries) -> inf
+    return x0, x1, x2, condition
+
+
 def _inverse(A):
     """Inverses of a stack of matrices; a singular one becomes all inf (so its condition is inf)."""
     try:
