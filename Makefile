@@ -32,7 +32,6 @@ generate: $(STAMP)
 # stages a run's products and moves them into reports/ only when every cell has run.
 export PYTHONHASHSEED := 0
 export MPLBACKEND := Agg
-export RERUN_ANALYTICS := 0
 REPORTS := reports
 SOURCES := $(sort $(wildcard biped/*.py biped/generated/*.py)) matplotlibrc tools/run_notebook.py
 RUN_FILES := $(sort $(wildcard notebooks/runs/*/*.yaml))

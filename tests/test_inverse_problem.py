@@ -1,0 +1,40 @@
+import numpy as np
+import pytest
+
+from biped.checks import check_jump
+from biped.inverse_problem import VARIABLES, solve_jump, wall_clearance
+from biped.jump import simulate
+
+from conftest import jump
+
+
+@pytest.mark.parametrize("D, H", [(1.0, 0.5), (1.4, 0.8)])
+def test_solved_targets_hold_when_simulated(D, H):
+    design = solve_jump(D, H)
+    assert design.feasible, design.message
+    r = simulate(design.params)  # the answer, simulated afresh at the default dt
+    assert abs(r.foot_horizontal_distance - D) <= 1e-3
+    assert wall_clearance(r, D) >= H - 1e-3
+    assert check_jump(r)["ok"]
+    assert set(design.row()["parameters"]) == set(VARIABLES)
+
+
+def test_unreachable_target_says_so():
+    design = solve_jump(3.0, 1.5)
+    assert not design.feasible
+    assert design.message.startswith("no feasible jump found")
+    assert design.violations
+
+
+def test_wall_clearance_of_the_paper_jump():
+    r = jump("config1-paper")
+    D = r.foot_horizontal_distance
+    over = wall_clearance(r, D)  # a wall half way: the foot is near its apex there
+    assert 0.8 < over <= r.foot_max_height
+    assert wall_clearance(r, 10.0) < 0  # a wall the foot never reaches
+
+
+@pytest.mark.parametrize("D, H, name", [(0.0, 0.5, "D"), (-1.0, 0.5, "D"), (1.0, -0.1, "H"), (np.nan, 0.5, "D")])
+def test_bad_targets(D, H, name):
+    with pytest.raises(ValueError, match=f"^{name}: "):
+        solve_jump(D, H)
