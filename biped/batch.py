@@ -23,14 +23,16 @@ Large N runs in chunks of ``chunk_size`` configurations: memory is that of one c
 
 from __future__ import annotations
 
+import ctypes
+import sys
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from .checks import CheckLimits, evaluate
 from .gap import GapPolynomials
-from .kinematics import CHAIN
 from .generated import batched as generated
+from .kinematics import CHAIN
 from .linear_systems import MAX_CONDITION, solve3_columns
 from .parameters import PROFILES, Parameters
 from .profiles import CORNER, END_VALUE
@@ -140,7 +142,7 @@ def configurations(params: Parameters | None = None, n: int | None = None, **var
 def _raise_first(name, bad, values, message):
     if np.any(bad):
         k = int(np.argmax(bad))
-        raise ValueError(f"{name}: {values[k]!r} (configuration {k}) {message}")
+        raise ValueError(f"{name}: {values[k].item()!r} (configuration {k}) {message}")
 
 
 def simulate_batch(params: Parameters | None = None, *, chunk_size: int = 10_000,
@@ -176,6 +178,7 @@ def simulate_batch(params: Parameters | None = None, *, chunk_size: int = 10_000
         raise ValueError(f"systems: unknown systems {systems!r}; expected compact or generated")
     config = configurations(params, **varying)
     n = len(config["Ts"])
+    keep_freed_memory()
     engine = _Engine(params, systems)
     outcomes = {name: np.full(n, np.nan) for name in OUTCOMES}
     failure = np.zeros(n, dtype=np.int8)
@@ -377,8 +380,8 @@ class _Engine:
             th_, thd_ = x[:3], x[3:]
             trig = self.reduced.trig(th_) if trig is None else trig
             C = self.reduced.differences(trig)
-            entries, (a0, a1, a2, condition) = self.stance_accelerations(th_, thd_, profile(t, k), trig, C)
-            _fail(code, when, ~(condition < MAX_CONDITION), t, k, _SINGULAR_STANCE, entries, _NONFINITE_STANCE)
+            entries, (a0, a1, a2, ok) = self.stance_accelerations(th_, thd_, profile(t, k), trig, C)
+            _fail(code, when, ~ok, t, k, _SINGULAR_STANCE, entries, _NONFINITE_STANCE)
             return np.stack([thd_[0], thd_[1], thd_[2], a0, a1, a2]), trig, C, entries
 
         def take_sample(k, trig, C, x, acc, entries):
@@ -394,6 +397,7 @@ class _Engine:
             _max(v["max_abs_zmp"], k, np.where(loaded, np.abs(moment / Ry), -np.inf))
             return Ry
 
+        shifted = self.reduced.shifted_trig
         x = np.concatenate([th, thd])
         t = time_of(0, len(Ts))
         trig = None
@@ -403,11 +407,14 @@ class _Engine:
             t_next = time_of(j + 1, k)
             h = t_next - tk
             half = 0.5 * h
-            k1, trig1, C1, e1 = rates(tk, xk, k, None if trig is None else tuple(a[:k] for a in trig))
+            k1, trig1, C1, e1 = rates(tk, xk, k, None if trig is None else trig[:, :k])
             take_sample(k, trig1, C1, xk, k1[3:], e1)
-            k2, *_ = rates(tk + half, xk + half * k1, k)
-            k3, *_ = rates(tk + half, xk + half * k2, k)
-            k4, *_ = rates(tk + h, xk + h * k3, k)
+            step = half * k1
+            k2, *_ = rates(tk + half, xk + step, k, shifted(trig1, xk[:3], step[:3]))
+            step = half * k2
+            k3, *_ = rates(tk + half, xk + step, k, shifted(trig1, xk[:3], step[:3]))
+            step = h * k3
+            k4, *_ = rates(tk + h, xk + step, k, shifted(trig1, xk[:3], step[:3]))
             xn = xk + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
             trig = self.reduced.trig(xn[:3])
             xn[3:] = self._project(t_next, xn[3:], trig, corner[:k], width[:k], end[:k])
@@ -484,13 +491,13 @@ class _Engine:
                 result = result * s + a[:k]
             return result
 
-        def rates(s, theta, k, gap_rates=None):
+        def rates(s, theta, k, gap_rates=None, trig=None):
             """RK4's f(tau, theta) for the first k configurations, failing those with a singular system."""
-            trig = self.reduced.trig(theta)
+            trig = self.reduced.trig(theta) if trig is None else trig
             C = self.reduced.differences(trig)
             gx_d, gy_d = (horner(rx, s, k), horner(ry, s, k)) if gap_rates is None else gap_rates
-            entries, (w0, w1, w2, condition) = self.flight_rates(theta, gx_d, gy_d, trig, C)
-            _fail(code, when, ~(condition < MAX_CONDITION), t0[:k] + s, k, _SINGULAR_FLIGHT, entries,
+            entries, (w0, w1, w2, ok) = self.flight_rates(theta, gx_d, gy_d, trig, C)
+            _fail(code, when, ~ok, t0[:k] + s, k, _SINGULAR_FLIGHT, entries,
                   _NONFINITE_FLIGHT)
             return np.stack([w0, w1, w2]), trig, C, entries
 
@@ -501,6 +508,7 @@ class _Engine:
             _max(v["com_max_height"], k, com_y)
             _max(v["foot_max_height"], k, foot_y)
 
+        shifted = self.reduced.shifted_trig
         tau = np.zeros(len(index))
         for j in range(len(k_of) - 1):
             k = int(k_of[j])  # configurations with a step j -> j + 1
@@ -512,9 +520,12 @@ class _Engine:
             if j > 0:  # sample 0 is the takeoff, summarised with the stance
                 take_sample(k, sk, thk, k1, trig1, C1, e1)
             middle = (horner(rx, sk + half, k), horner(ry, sk + half, k))  # shared by stages 2 and 3
-            k2, *_ = rates(sk + half, thk + half * k1, k, middle)
-            k3, *_ = rates(sk + half, thk + half * k2, k, middle)
-            k4, *_ = rates(sk + h, thk + h * k3, k)
+            step = half * k1
+            k2, *_ = rates(sk + half, thk + step, k, middle, shifted(trig1, thk, step))
+            step = half * k2
+            k3, *_ = rates(sk + half, thk + step, k, middle, shifted(trig1, thk, step))
+            step = h * k3
+            k4, *_ = rates(sk + h, thk + step, k, None, shifted(trig1, thk, step))
             thn = thk + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
             _fail(code, when, ~np.all(np.isfinite(thn), axis=0), t0[:k] + s_next, k, _NONFINITE_FLIGHT)
             th[:, :k] = thn
@@ -530,6 +541,29 @@ class _Engine:
         failure_time[index] = when
         out["flight_time"][index] = (t0 + tau) - t0
         out["foot_horizontal_distance"][index] = landing_x - 0.0
+
+
+_MALLOC_TUNED = []
+
+
+def keep_freed_memory() -> None:
+    """Let glibc keep freed memory in the process instead of returning it to the system at once.
+
+    Each RK4 stage makes a few hundred short-lived arrays of ``chunk_size`` floats. With glibc's
+    defaults the top of the heap is trimmed whenever 128 kB are free, and every array then faults its
+    pages back in: measured 3-4 times slower. Raising the trim threshold to 256 MB (and the mmap
+    threshold to 32 MB) keeps the memory of one chunk's working set; it is process-wide and done once.
+    Elsewhere than glibc it does nothing.
+    """
+    if _MALLOC_TUNED or not sys.platform.startswith("linux"):
+        return
+    _MALLOC_TUNED.append(True)
+    try:
+        libc = ctypes.CDLL("libc.so.6")
+        libc.mallopt(-1, 256 * 2**20)  # M_TRIM_THRESHOLD
+        libc.mallopt(-3, 32 * 2**20)  # M_MMAP_THRESHOLD
+    except (OSError, AttributeError):
+        pass
 
 
 def _fail(code, when, bad, t, k, cause, entries=None, nonfinite_cause=None):

@@ -24,6 +24,10 @@ from .kinematics import CHAIN
 from .parameters import Parameters
 
 
+#: Largest angle step (rad) for which :meth:`ReducedSystems.shifted_trig` uses its Taylor polynomials.
+SHIFT_LIMIT = 0.05
+
+
 class ReducedSystems:
     """The constants of the compact form for one set of lengths, masses and inertias.
 
@@ -50,8 +54,29 @@ class ReducedSystems:
 
     @staticmethod
     def trig(th):
-        """(sin phi1, sin phi2, sin phi3, cos phi1, cos phi2, cos phi3) of angles ``th`` (3, N), rad."""
-        return (np.sin(th[0]), np.sin(th[1]), np.sin(th[2]), np.cos(th[0]), np.cos(th[1]), np.cos(th[2]))
+        """Rows (sin phi1, sin phi2, sin phi3, cos phi1, cos phi2, cos phi3), shape (6, N), of ``th`` (3, N), rad."""
+        return np.concatenate([np.sin(th), np.cos(th)])
+
+    @staticmethod
+    def shifted_trig(trig, th, delta, limit: float = SHIFT_LIMIT):
+        """:meth:`trig` of ``th + delta`` from ``trig`` of ``th``, by the angle-addition formulas.
+
+        sin and cos of ``delta`` (3, N) come from their Taylor polynomials (to delta^7 and delta^8: the
+        first terms left out are below 1e-17 for |delta| <= ``limit`` = 0.05 rad), a fraction of the
+        cost of ``np.sin`` and ``np.cos``; entries with a larger |delta| are computed with those. RK4's
+        stages 2-4 are such small shifts of the sample's angles (delta = h/2 k1, h/2 k2, h k3).
+        """
+        d2 = delta * delta
+        sin_d = delta * (1.0 + d2 * (-1 / 6 + d2 * (1 / 120 + d2 * (-1 / 5040))))
+        cos_d = 1.0 + d2 * (-1 / 2 + d2 * (1 / 24 + d2 * (-1 / 720 + d2 * (1 / 40320))))
+        sin, cos = trig[:3], trig[3:]
+        out = np.concatenate([sin * cos_d + cos * sin_d, cos * cos_d - sin * sin_d])
+        far = np.flatnonzero(~(np.abs(delta) <= limit))  # also nan
+        if len(far):
+            angle = (th + delta).reshape(-1)[far]
+            out[:3].reshape(-1)[far] = np.sin(angle)
+            out[3:].reshape(-1)[far] = np.cos(angle)
+        return out
 
     @staticmethod
     def differences(trig):
