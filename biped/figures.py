@@ -209,3 +209,52 @@ def fig_joint_loads(trajectory, loads, title: str):
     b.set(xlabel="t (s)", ylabel="power (kW)", title="Joint power")
     fig.suptitle(title)
     return fig
+
+
+def fig_jump_maps(x, y, maps: dict, feasible, marks: dict, xlabel: str, ylabel: str, title: str):
+    """Heat maps of outcomes over a grid; infeasible cells masked (grey), the paper's points marked.
+
+    ``x`` (nx,), ``y`` (ny,) grid axes; ``maps`` name -> (ny, nx) values; ``feasible`` (ny, nx) bool;
+    ``marks`` label -> (x, y).
+    """
+    fig, axes = plt.subplots(1, len(maps), figsize=(5.2 * len(maps), 4.2), constrained_layout=True, squeeze=False)
+    extent = (x[0], x[-1], y[0], y[-1])
+    for ax, (name, values) in zip(axes[0], maps.items()):
+        ax.imshow(np.where(feasible, np.nan, 1.0), origin="lower", extent=extent, aspect="auto", cmap="Greys",
+                  vmin=0, vmax=2.5)
+        image = ax.imshow(np.where(feasible, values, np.nan), origin="lower", extent=extent, aspect="auto",
+                          cmap="viridis")
+        fig.colorbar(image, ax=ax, label=name)
+        for label, (px, py) in marks.items():
+            ax.plot(px, py, "r*", ms=12, mec="w")
+            ax.annotate(label, (px, py), xytext=(5, 5), textcoords="offset points", color="r", fontsize=8)
+        ax.set(xlabel=xlabel, ylabel=ylabel, title=name)
+        ax.grid(False)
+    fig.suptitle(title + " (grey: infeasible)")
+    return fig
+
+
+def fig_failure_causes(x, y, cause_index, causes, xlabel: str, ylabel: str, title: str):
+    """Which cause makes each grid cell infeasible (0 = feasible), as a categorical map."""
+    from matplotlib.colors import ListedColormap
+
+    colours = ["#ffffff"] + [plt.get_cmap("tab10")(k % 10) for k in range(len(causes) - 1)]
+    fig, ax = plt.subplots(figsize=(6.5, 4.2), constrained_layout=True)
+    ax.imshow(cause_index, origin="lower", extent=(x[0], x[-1], y[0], y[-1]), aspect="auto",
+              cmap=ListedColormap(colours), vmin=-0.5, vmax=len(causes) - 0.5, interpolation="nearest")
+    for k, cause in enumerate(causes):
+        ax.plot([], [], "s", color=colours[k], mec="0.5", label=cause)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    ax.set(xlabel=xlabel, ylabel=ylabel, title=title)
+    ax.grid(False)
+    return fig
+
+
+def fig_obstacle_jump(trajectory, D: float, H: float, title: str, count: int = 9):
+    """The solved jump over a wall of height H at x = D/2, landing at D."""
+    fig = fig_jump_sticks(trajectory, title, count)
+    ax = fig.axes[0]
+    ax.add_patch(plt.Rectangle((D / 2 - 0.02, 0.0), 0.04, H, color="#8c6d31", alpha=0.8, label="obstacle"))
+    ax.axvline(D, color="C1", ls="--", lw=1, label="target D")
+    ax.legend(loc="upper left", fontsize=8)
+    return fig

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import JumpError, SingularSystemError
+from .errors import JumpError, SingularSystemError, UnreachableMotionError
 from .generated import batched, scalar
 from .kinematics import body_accelerations, body_coordinates, body_velocities
 from .linear_systems import MAX_CONDITION, solve3, solve3_batched, solve_dense
@@ -75,6 +75,23 @@ def check_conditions(condition, times, phase: str, formulation: str) -> None:
         raise SingularSystemError(phase, float(times[k]), float(np.asarray(condition)[k]), formulation)
 
 
+def check_takeoff_velocity(motion: PhaseMotion, params: Parameters, formulation: str) -> PhaseMotion:
+    """Raise :class:`UnreachableMotionError` unless ydot_cm at takeoff is the integral of eq. (12).
+
+    Both formulations keep it so (to rounding) whenever the RK4 steps resolve the motion; a mismatch
+    means a stance so close to singular that the result cannot be trusted (it would give a flight of
+    any length).
+    """
+    vy = float(np.asarray(params.masses) @ motion.qd[-1, [1, 4, 7, 10]] / params.total_mass)
+    planned = com_vertical_velocity(params.Ts, params.Ts, params.g, params.profile)
+    if not abs(vy - planned) <= 1e-6 * max(abs(planned), 1.0):
+        raise UnreachableMotionError(
+            f"stance phase: the CoM leaves with vertical velocity {vy:.6g} m/s where eq. (12) prescribes "
+            f"{planned:.6g} m/s; the {formulation} system is too close to singular for the RK4 steps",
+            "stance", float(motion.t[-1]))
+    return motion
+
+
 def simulate_stance(params: Parameters, formulation: str = "reduced") -> PhaseMotion:
     """The support phase from rest in the initial angles of ``params`` until Ts."""
     check_formulation(formulation)
@@ -110,9 +127,10 @@ def simulate_stance(params: Parameters, formulation: str = "reduced") -> PhaseMo
             batched.stance_reduced(theta.T, theta_d.T, com_acceleration(times, Ts, g, profile), c))
         check_conditions(condition, times, "stance", formulation)
         origin = np.zeros(2)
-        return PhaseMotion(times, body_coordinates(theta, origin, params),
-                           body_velocities(theta, theta_d, origin, params),
-                           body_accelerations(theta, theta_d, theta_dd, origin, params))
+        return check_takeoff_velocity(PhaseMotion(times, body_coordinates(theta, origin, params),
+                                                  body_velocities(theta, theta_d, origin, params),
+                                                  body_accelerations(theta, theta_d, theta_dd, origin, params)),
+                                      params, formulation)
 
     def rates(t, x):
         acc, condition = solve_dense(scalar.stance_body(x[:12].tolist(), x[12:].tolist(),
@@ -126,4 +144,4 @@ def simulate_stance(params: Parameters, formulation: str = "reduced") -> PhaseMo
     q, qd = states[:, :12], states[:, 12:]
     qdd, condition = solve_dense(batched.stance_body(q.T, qd.T, com_acceleration(times, Ts, g, profile), c), 12)
     check_conditions(condition, times, "stance", formulation)
-    return PhaseMotion(times, q, qd, qdd)
+    return check_takeoff_velocity(PhaseMotion(times, q, qd, qdd), params, formulation)
