@@ -42,6 +42,10 @@ def build_parser() -> argparse.ArgumentParser:
                       help="joint angles (fast, default) or the paper's 12 body coordinates")
     jump.add_argument("--output", type=Path, help="also write DIR/<name>.npz and DIR/<name>.json")
     jump.add_argument("--name", help="file name stem in DIR (default: config1, config2)")
+    from . import sweep  # its options and the documented default ranges
+
+    sweep.add_arguments(commands.add_parser("sweep", help="sample many jumps, simulate them, write one .npz",
+                                            description=sweep.__doc__.split("\n\n")[0]))
     return parser
 
 
@@ -102,6 +106,9 @@ def main(argv=None) -> int:
     try:
         if args.command == "jump":
             return run_jump(args)
+        if args.command == "sweep":
+            from .sweep import main as run_sweep
+            return run_sweep(args)
     except UsageError as error:
         print(f"python -m biped: error: {error}", file=sys.stderr)
         return 2
