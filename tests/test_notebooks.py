@@ -25,10 +25,11 @@ def test_committed_without_outputs_with_one_parameters_cell(notebook):
     tagged = [c for c in code if "parameters" in c.metadata.get("tags", [])]
     assert len(tagged) == 1
     assert "smoke" in tagged[0].source and "output" in tagged[0].source
-    # literals only: every line is a comment or `name = literal`
+    # literals only: every line is a comment or `name = literal` (numbers, strings, tuples and lists of them)
     import ast
     for statement in ast.parse(tagged[0].source).body:
-        assert isinstance(statement, ast.Assign) and isinstance(statement.value, ast.Constant), ast.dump(statement)
+        assert isinstance(statement, ast.Assign) and len(statement.targets) == 1, ast.dump(statement)
+        ast.literal_eval(statement.value)
 
 
 @pytest.mark.parametrize("run_file", RUN_FILES, ids=lambda p: p.stem)
@@ -62,6 +63,26 @@ def test_jump_notebook_wrote_figures_data_and_record(smoke_reports, config, figu
     assert set(np.unique(data["phase"])) == {0, 1}
     record = json.loads((smoke_reports / "runs" / f"{config}.json").read_text())
     assert record["parameters"]["phi1"] == pytest.approx({"config1": np.pi / 3 - 0.1, "config2": np.pi / 3 + 0.02}[config])
+
+
+def test_map_notebook_counts_every_jump(smoke_reports):
+    record = json.loads((smoke_reports / "runs" / "jump_map.json").read_text())
+    n = record["grid"]
+    assert sum(record["phi1_Ts"].values()) == n * n == sum(record["phi1_phi2"].values())
+    assert record["phi1_Ts"].get("feasible", 0) > 0
+    for stem in ("map_phi1_Ts", "map_phi1_Ts_causes", "map_phi1_phi2", "map_phi1_phi2_causes"):
+        assert (smoke_reports / "figures" / f"{stem}.png").exists()
+    data = np.load(smoke_reports / "data" / "jump_map_phi1_Ts.npz")
+    assert len(data["phi1"]) == n * n and "failure" in data.files and "foot_horizontal_distance" in data.files
+
+
+def test_obstacle_notebook_solved_its_target(smoke_reports):
+    record = json.loads((smoke_reports / "runs" / "obstacle.json").read_text())
+    assert record["feasible"], record["message"]
+    solution = record["solution"]
+    assert abs(solution["landing_distance"] - record["target"]["D"]) <= 1e-3
+    assert solution["clearance"] >= record["target"]["H"] - 1e-3
+    assert (smoke_reports / "recordings" / "obstacle_D1_H0.5.rrd").exists()
 
 
 def test_calibration_notebook_fitted(smoke_reports):

@@ -1,0 +1,4 @@
+# a 1 m jump over a 0.5 m wall, and the table of targets
+run: obstacle
+D: 1.0
+H: 0.5
