@@ -32,7 +32,9 @@ import rerun.blueprint as rrb
 from rerun.components import RotationAxisAngleBatch
 from rerun.encodings import Vec3DBatch
 
-from .kinematics import PHI, X, Y
+from .checks import joint_flexion
+from .inverse_dynamics import joint_loads
+from .kinematics import PHI, X, Y, lowest_point_height
 from .results import write_atomically
 from .trajectory import Trajectory
 
@@ -73,6 +75,13 @@ SERIES = {
     "/plots/joint_angles/phi2": ("phi2 thigh (rad)", (0, 128, 128)),
     "/plots/joint_angles/phi3": ("phi3 torso (rad)", (0, 0, 128)),
     "/plots/phase": ("phase (0 stance, 1 flight)", (200, 200, 200)),
+    "/plots/checks/required_friction": ("required friction |R_x|/R_y", (230, 25, 75)),
+    "/plots/checks/knee_flexion": ("knee flexion (rad)", (60, 180, 75)),
+    "/plots/checks/hip_flexion": ("hip flexion (rad)", (0, 130, 200)),
+    "/plots/checks/lowest_point": ("lowest point of the robot (m)", (128, 128, 128)),
+    "/plots/torque/ankle": ("ankle torque (N m)", (145, 30, 180)),
+    "/plots/torque/knee": ("knee torque (N m)", (60, 180, 75)),
+    "/plots/torque/hip": ("hip torque (N m)", (0, 130, 200)),
 }
 
 
@@ -141,11 +150,24 @@ def time_series(trajectory: Trajectory) -> dict[str, tuple[np.ndarray, np.ndarra
     """Every plotted quantity: entity path -> (sample indices (n,), values (n,)).
 
     CoM x and y (m), ZMP x (m, stance samples of ``zmp_mask`` only), centroidal angular momentum
-    (kg m^2/s), ground reaction force R_x and R_y (N), joint angles phi1-phi3 (rad) and the phase.
+    (kg m^2/s), ground reaction force R_x and R_y (N), joint angles phi1-phi3 (rad) and the phase; the
+    physical checks over time (:mod:`biped.checks`: required friction on the loaded stance samples, knee
+    and hip flexion, the lowest point's height) and the joint torques (:mod:`biped.inverse_dynamics`).
     """
     every = np.arange(len(trajectory.t))
     q = np.asarray(trajectory.q)
+    loaded = np.flatnonzero(trajectory.stance & (trajectory.grf[:, 1] > 1e-6 * trajectory.params.total_mass
+                                                 * trajectory.params.g))
+    flexion = joint_flexion(q)
+    torque = joint_loads(trajectory).torque
     return {
+        "/plots/checks/required_friction": (loaded, np.abs(trajectory.grf[loaded, 0]) / trajectory.grf[loaded, 1]),
+        "/plots/checks/knee_flexion": (every, flexion[:, 0]),
+        "/plots/checks/hip_flexion": (every, flexion[:, 1]),
+        "/plots/checks/lowest_point": (every, lowest_point_height(q, trajectory.params)),
+        "/plots/torque/ankle": (every, torque[:, 0]),
+        "/plots/torque/knee": (every, torque[:, 1]),
+        "/plots/torque/hip": (every, torque[:, 2]),
         "/plots/com/x": (every, trajectory.com[:, 0]),
         "/plots/com/y": (every, trajectory.com[:, 1]),
         "/plots/zmp/x": (np.flatnonzero(trajectory.zmp_mask), trajectory.zmp),
@@ -216,6 +238,10 @@ def blueprint(trajectory: Trajectory) -> rrb.Blueprint:
                 plot("ground reaction force (N)", "/plots/grf/**"),
                 rrb.Tabs(plot("joint angles (rad)", "/plots/joint_angles/**"), plot("CoM x (m)", "/plots/com/x"),
                          plot("phase", "/plots/phase"), rrb.TextLogView(name="events", origin="/events")),
+                rrb.Tabs(plot("joint torques (N m)", "/plots/torque/**"),
+                         plot("required friction", "/plots/checks/required_friction"),
+                         plot("knee and hip flexion (rad)", "/plots/checks/knee_flexion", "/plots/checks/hip_flexion"),
+                         plot("lowest point (m)", "/plots/checks/lowest_point")),
             ),
             column_shares=[3, 2],
         ),

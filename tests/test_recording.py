@@ -16,7 +16,9 @@ from rerun.chunk import RrdReader
 
 from biped import recording
 from biped.cli import main
-from biped.kinematics import PHI, X, Y
+from biped.checks import joint_flexion
+from biped.inverse_dynamics import joint_loads
+from biped.kinematics import PHI, X, Y, lowest_point_height
 from biped.recording import APPLICATION_ID, LINK_COLORS, LINKS, write_recording
 
 from browser import chromium, open_page
@@ -167,7 +169,16 @@ def test_time_series_equal_the_derived_quantities(recorded):
         "/plots/joint_angles/phi2": (every, q[:, PHI[2]]),
         "/plots/joint_angles/phi3": (every, q[:, PHI[3]]),
         "/plots/phase": (every, trajectory.phase),
+        "/plots/checks/knee_flexion": (every, joint_flexion(q)[:, 0]),
+        "/plots/checks/hip_flexion": (every, joint_flexion(q)[:, 1]),
+        "/plots/checks/lowest_point": (every, lowest_point_height(q, trajectory.params)),
+        "/plots/torque/ankle": (every, joint_loads(trajectory).torque[:, 0]),
+        "/plots/torque/knee": (every, joint_loads(trajectory).torque[:, 1]),
+        "/plots/torque/hip": (every, joint_loads(trajectory).torque[:, 2]),
     }
+    loaded = np.flatnonzero(trajectory.stance & (trajectory.grf[:, 1] > 1e-6 * trajectory.params.total_mass
+                                                 * trajectory.params.g))
+    expected["/plots/checks/required_friction"] = (loaded, np.abs(trajectory.grf[loaded, 0]) / trajectory.grf[loaded, 1])
     assert set(expected) == set(recording.SERIES)
     for entity, (steps, values) in expected.items():
         rows = temporal(reader, entity)
