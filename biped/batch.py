@@ -145,7 +145,7 @@ def _raise_first(name, bad, values, message):
         raise ValueError(f"{name}: {values[k].item()!r} (configuration {k}) {message}")
 
 
-def simulate_batch(params: Parameters | None = None, *, chunk_size: int = 10_000,
+def simulate_batch(params: Parameters | None = None, *, chunk_size: int = 10_000, workers: int = 1,
                    limits: CheckLimits = CheckLimits(), systems: str = "compact", progress=None,
                    **varying) -> BatchResult:
     """Simulate N jumps with RK4, the single-jump path's stepping rule and equations.
@@ -156,6 +156,9 @@ def simulate_batch(params: Parameters | None = None, *, chunk_size: int = 10_000
         Shared parameters (lengths, masses, inertias, g, dt) and defaults of the varying ones.
     chunk_size : int
         Configurations advanced together; memory grows with it, speed barely beyond a few thousand.
+    workers : int
+        Processes that run chunks side by side (forked; 1 runs everything in this process). Results
+        do not depend on it, nor on ``chunk_size``.
     limits : CheckLimits
         Thresholds of the physical checks.
     systems : {"compact", "generated"}
@@ -174,6 +177,8 @@ def simulate_batch(params: Parameters | None = None, *, chunk_size: int = 10_000
     params = Parameters() if params is None else params
     if not (isinstance(chunk_size, (int, np.integer)) and chunk_size >= 1):
         raise ValueError(f"chunk_size: {chunk_size!r} must be a positive integer")
+    if not (isinstance(workers, (int, np.integer)) and workers >= 1):
+        raise ValueError(f"workers: {workers!r} must be a positive integer")
     if systems not in ("compact", "generated"):
         raise ValueError(f"systems: unknown systems {systems!r}; expected compact or generated")
     config = configurations(params, **varying)
@@ -183,9 +188,9 @@ def simulate_batch(params: Parameters | None = None, *, chunk_size: int = 10_000
     outcomes = {name: np.full(n, np.nan) for name in OUTCOMES}
     failure = np.zeros(n, dtype=np.int8)
     failure_time = np.full(n, np.nan)
-    for start in range(0, n, chunk_size):
-        part = slice(start, min(n, start + chunk_size))
-        chunk = engine.run({k: v[part] for k, v in config.items()})
+    parts = [slice(start, min(n, start + chunk_size)) for start in range(0, n, chunk_size)]
+    for part, chunk in zip(parts, _map(engine.run, [{k: v[part] for k, v in config.items()} for part in parts],
+                                       workers)):
         failure[part], failure_time[part] = chunk.pop("failure"), chunk.pop("failure_time")
         for name in OUTCOMES:
             outcomes[name][part] = chunk[name]
@@ -198,6 +203,19 @@ def simulate_batch(params: Parameters | None = None, *, chunk_size: int = 10_000
     names = np.array([""] + list(FAILURES))
     return BatchResult(params=params, parameters=config, outcomes=outcomes, checks=checks,
                        failure=names[failure], failure_time=failure_time)
+
+
+def _map(function, items, workers):
+    """``map(function, items)`` in order, in ``workers`` forked processes when that can help."""
+    workers = min(workers, len(items))
+    if workers <= 1:
+        yield from map(function, items)
+        return
+    import multiprocessing
+
+    method = "fork" if "fork" in multiprocessing.get_all_start_methods() else None
+    with multiprocessing.get_context(method).Pool(workers) as pool:
+        yield from pool.imap(function, items)
 
 
 @dataclass

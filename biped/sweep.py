@@ -22,6 +22,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
 import time
 from pathlib import Path
@@ -67,8 +68,10 @@ def sample(n: int, seed: int, ranges: dict | None = None, profile: str = "paper"
     return values
 
 
-def check_options(samples, seed, ranges: dict, profile: str, dt: float, chunk_size: int) -> None:
+def check_options(samples, seed, ranges: dict, profile: str, dt: float, chunk_size: int, workers: int = 1) -> None:
     """Raise ``ValueError`` naming the option (``--Ts`` ...) for a value the sweep cannot use."""
+    if not workers >= 1:
+        raise ValueError(f"--workers: {workers} must be at least 1")
     if not samples >= 1:
         raise ValueError(f"--samples: {samples} must be at least 1")
     if not 0 <= seed < 2**63:
@@ -92,16 +95,18 @@ def check_options(samples, seed, ranges: dict, profile: str, dt: float, chunk_si
 
 
 def run(samples: int, seed: int = 0, ranges: dict | None = None, profile: str = "paper",
-        params: Parameters | None = None, chunk_size: int = 5000, progress: bool | None = None):
+        params: Parameters | None = None, chunk_size: int = 5000, progress: bool | None = None,
+        workers: int = 1):
     """Sample and simulate; returns ``(BatchResult, arrays)``, ``arrays`` being what the file holds.
 
-    ``progress``: show a tqdm bar on stderr; by default only when stderr is a terminal.
+    ``progress``: show a tqdm bar on stderr; by default only when stderr is a terminal. ``workers``
+    processes share the chunks (chunks are made small enough that each has one).
     """
     from .batch import simulate_batch
 
     ranges = {**DEFAULT_RANGES, **(ranges or {})}
     params = Parameters() if params is None else params
-    check_options(samples, seed, ranges, profile, params.dt, chunk_size)
+    check_options(samples, seed, ranges, profile, params.dt, chunk_size, workers)
     values = sample(samples, seed, ranges, profile)
     show = sys.stderr.isatty() if progress is None else progress
     bar = None
@@ -109,8 +114,9 @@ def run(samples: int, seed: int = 0, ranges: dict | None = None, profile: str = 
         from tqdm import tqdm
         bar = tqdm(total=samples, unit="jumps", file=sys.stderr, smoothing=0.1)
     try:
-        result = simulate_batch(params, chunk_size=min(chunk_size, samples), progress=bar.update if bar else None,
-                                **values)
+        chunk_size = min(chunk_size, -(-samples // workers))
+        result = simulate_batch(params, chunk_size=chunk_size, workers=workers,
+                                progress=bar.update if bar else None, **values)
     finally:
         if bar is not None:
             bar.close()
@@ -119,6 +125,13 @@ def run(samples: int, seed: int = 0, ranges: dict | None = None, profile: str = 
             "ranges": {k: list(map(float, v)) for k, v in ranges.items()}, "parameters": shared}
     arrays = {**result.arrays(), "meta": np.array(json.dumps(meta, sort_keys=True))}
     return result, arrays
+
+
+def _usable_cpus():
+    try:
+        return os.sched_getaffinity(0)
+    except AttributeError:  # not Linux
+        return range(os.cpu_count() or 1)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -137,6 +150,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--dt", type=float, default=Parameters().dt, help="largest RK4 step, s (default 1e-3)")
     parser.add_argument("--chunk-size", type=int, default=5000,
                         help="jumps simulated together (memory, not results; default 5000)")
+    parser.add_argument("--workers", type=int, default=len(_usable_cpus()),
+                        help="processes sharing the work (default: the usable CPUs, here "
+                             f"{len(_usable_cpus())}); results do not depend on it")
 
     def one_line_error(message):  # argparse's usage block would hide the one line that matters
         parser.exit(2, f"{parser.prog}: error: {message}\n")
@@ -151,7 +167,7 @@ def main(args) -> int:
         if args.output.is_dir():
             raise ValueError(f"--output: {args.output} is a directory")
         check_options(args.samples, args.seed, {**DEFAULT_RANGES, **ranges}, args.profile,
-                      args.dt, args.chunk_size)
+                      args.dt, args.chunk_size, args.workers)
         # the shared parameters; Ts is sampled, so its own value only has to admit dt
         params = Parameters().replace(dt=args.dt, Ts=max(Parameters().Ts, args.dt))
     except ValueError as error:
@@ -160,7 +176,8 @@ def main(args) -> int:
     from .results import write_npz
 
     start = time.perf_counter()
-    result, arrays = run(args.samples, args.seed, ranges, args.profile, params, args.chunk_size)
+    result, arrays = run(args.samples, args.seed, ranges, args.profile, params, args.chunk_size,
+                         workers=args.workers)
     write_npz(args.output, arrays)
     causes, counts = np.unique(result.failure[~result.ok], return_counts=True)
     failed = ", ".join(f"{c} {k}" for c, k in zip(causes, counts)) or "none"

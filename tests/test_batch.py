@@ -116,9 +116,10 @@ def test_failures_are_those_of_the_single_path():
     assert set(result.failure) <= {""} | set(FAILURES)
 
 
-def test_chunking_changes_nothing():
+def test_chunking_and_workers_change_nothing():
     varying = wide_configurations(40, seed=5)
-    small, large = simulate_batch(Parameters(), chunk_size=7, **varying), simulate_batch(Parameters(), chunk_size=1000, **varying)
+    small = simulate_batch(Parameters(), chunk_size=7, workers=2, **varying)
+    large = simulate_batch(Parameters(), chunk_size=1000, **varying)
     for name, value in small.arrays().items():
         assert np.array_equal(value, large.arrays()[name], equal_nan=value.dtype.kind == "f"), name
 
@@ -153,5 +154,7 @@ def test_bad_values_raise_naming_the_parameter(changes, message):
 def test_bad_options_raise():
     with pytest.raises(ValueError, match="chunk_size"):
         simulate_batch(Parameters(), chunk_size=0, Ts=[0.2])
+    with pytest.raises(ValueError, match="workers"):
+        simulate_batch(Parameters(), workers=0, Ts=[0.2])
     with pytest.raises(ValueError, match="systems"):
         simulate_batch(Parameters(), systems="fast", Ts=[0.2])

@@ -29,7 +29,7 @@ def test_samples_lie_in_their_ranges_and_extend_with_n():
 def test_writes_every_array_and_repeats_byte_for_byte(tmp_path, capsys):
     args = ["sweep", "--samples", "24", "--seed", "2", "--profile", "mixed"] + WIDE
     assert main(args + ["--output", str(tmp_path / "a.npz")]) == 0
-    assert main(args + ["--output", str(tmp_path / "b.npz"), "--chunk-size", "5"]) == 0
+    assert main(args + ["--output", str(tmp_path / "b.npz"), "--chunk-size", "5", "--workers", "1"]) == 0
     assert (tmp_path / "a.npz").read_bytes() == (tmp_path / "b.npz").read_bytes()
     out = capsys.readouterr()
     assert "wrote" in out.out and out.err == ""  # no progress bar: stderr is not a terminal
@@ -59,6 +59,7 @@ def test_writes_every_array_and_repeats_byte_for_byte(tmp_path, capsys):
     (["--samples", "3", "--dt", "-1"], "--dt"),
     (["--samples", "3", "--chunk-size", "0"], "--chunk-size"),
     (["--samples", "3", "--seed", "-1"], "--seed"),
+    (["--samples", "3", "--workers", "0"], "--workers"),
 ])
 def test_bad_options_exit_2_with_one_line_naming_the_option(tmp_path, args, option):
     output = tmp_path / "s.npz"
