@@ -70,3 +70,21 @@ def test_index_renders_table_and_every_image_and_link_loads(served):
             "Promise.all(Array.from(document.links).map(a => fetch(a.href, {method: 'HEAD'}).then(r => r.status)))",
             await_promise=True)
         assert set(status) == {200}, dict(zip(links, status))
+
+
+def test_a_rebuilt_run_gives_the_same_bytes(smoke_reports, tmp_path):
+    """Figures (PNG and SVG), data and the run's record are byte-identical from one build to the next."""
+    import yaml
+
+    from conftest import ROOT, run_notebook
+
+    run_file = ROOT / "notebooks" / "runs" / "03_flight_and_jump" / "config1.yaml"
+    again = tmp_path / "reports"
+    result = run_notebook(ROOT / "notebooks" / "03_flight_and_jump.ipynb",
+                          {**yaml.safe_load(run_file.read_text()), "smoke": True}, again, "config1")
+    assert result.returncode == 0, result.stderr
+    compared = [p.relative_to(again) for p in again.rglob("*")
+                if p.is_file() and p.parts[-2] in ("figures", "data", "runs")]
+    assert len(compared) >= 10
+    for relative in compared:
+        assert (again / relative).read_bytes() == (smoke_reports / relative).read_bytes(), relative
