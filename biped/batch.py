@@ -13,7 +13,8 @@ Only per-configuration summaries are kept, updated sample by sample: the outcome
 ``takeoff_com_x``, ...), the extremes of :func:`biped.checks.summary` and the flags of
 :func:`biped.checks.evaluate`. They agree with the single-jump path to 1e-9 (``tests/test_batch.py``).
 A configuration whose system becomes singular or ill-conditioned (condition >=
-:data:`biped.linear_systems.MAX_CONDITION`), whose state becomes non-finite, or that leaves the stance
+:data:`biped.linear_systems.MAX_CONDITION`), whose state becomes non-finite, whose takeoff velocity misses
+the integral of eq. (12) (:func:`biped.stance.check_takeoff_velocity`), or that leaves the stance
 without upward velocity is marked with the cause (:data:`FAILURES`) and the time, gets NaN outcomes,
 and drops out; the others go on.
 
@@ -42,7 +43,8 @@ from .reduced_systems import ReducedSystems
 VARYING = ("phi1", "phi2", "phi3", "Ts", "kappa_y", "kappa_x", "profile")
 
 #: Causes of a failed jump, as written in ``BatchResult.failure`` ("" for a jump that succeeded).
-FAILURES = ("singular-stance", "non-finite-stance", "no-flight", "singular-flight", "non-finite-flight")
+FAILURES = ("singular-stance", "non-finite-stance", "no-flight", "singular-flight", "non-finite-flight",
+            "unreachable-stance")
 
 #: Outcome names: :meth:`Trajectory.outcomes` with ``takeoff`` flattened, then :func:`checks.summary`'s,
 #: then ``max_link_rate``: the largest |phi_i'| over the jump, rad/s (not in results.json). Where
@@ -54,7 +56,7 @@ OUTCOMES = ("takeoff_t", "takeoff_com_x", "takeoff_com_y", "takeoff_com_velocity
             "takeoff_vertical_grf", "min_vertical_grf", "required_friction", "min_point_height",
             "knee_min", "knee_max", "hip_min", "hip_max", "max_link_rate")
 
-_SINGULAR_STANCE, _NONFINITE_STANCE, _NO_FLIGHT, _SINGULAR_FLIGHT, _NONFINITE_FLIGHT = range(1, 6)
+_SINGULAR_STANCE, _NONFINITE_STANCE, _NO_FLIGHT, _SINGULAR_FLIGHT, _NONFINITE_FLIGHT, _UNREACHABLE_STANCE = range(1, 7)
 
 
 @dataclass(frozen=True)
@@ -446,6 +448,9 @@ class _Engine:
         Ry = take_sample(k, trig, C, x, acc[3:], entries)
         ox, oy = self.reduced.com_offset(trig)
         vx, vy = self.reduced.com_rates(trig, x[3:])
+        # stance.check_takeoff_velocity: a stance too close to singular for its steps misses eq. (12)
+        planned = self._planned_vy(Ts, corner, width, end)
+        _fail(code, when, ~(np.abs(vy - planned) <= 1e-6 * np.maximum(np.abs(planned), 1.0)), t, k, _UNREACHABLE_STANCE)
         restore = np.empty_like(order)
         restore[order] = np.arange(len(order))
         running.put(order, run)
@@ -458,6 +463,13 @@ class _Engine:
         return {"th": x[:3, restore], "t": t[restore], "x": ox[restore], "y": oy[restore],
                 "vx": vx[restore], "vy": vy[restore]}
 
+    def _planned_vy(self, t, corner, width, end):
+        """ydot_cm(t), the integral of eq. (12) (profiles.com_vertical_velocity), m/s."""
+        g = self.g
+        s = (t - corner) / width
+        return np.where(t <= corner, 2.0 * g * t,
+                        2.0 * g * corner + width * g * (end * s * s / 2.0 + 2.0 * (s - s * s / 2.0)))
+
     def _project(self, t, thd, trig, corner, width, end):
         """stance.simulate_stance's projection of theta_d onto ydot_cm(t) and H_cm = 0 (least change)."""
         g = self.g
@@ -466,9 +478,7 @@ class _Engine:
         u = (K1 * c1, K2 * c2, K3 * c3)  # d(y_cm - y0)/d theta
         v = self.reduced.momentum_row(self.reduced.differences(trig))
         w = thd
-        s = (t - corner) / width
-        vy = np.where(t <= corner, 2.0 * g * t,
-                      2.0 * g * corner + width * g * (end * s * s / 2.0 + 2.0 * (s - s * s / 2.0)))
+        vy = self._planned_vy(t, corner, width, end)
         miss_u = vy - (u[0] * w[0] + u[1] * w[1] + u[2] * w[2])
         miss_v = -(v[0] * w[0] + v[1] * w[1] + v[2] * w[2])
         uu = u[0] * u[0] + u[1] * u[1] + u[2] * u[2]

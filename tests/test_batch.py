@@ -97,7 +97,7 @@ def test_failures_are_those_of_the_single_path():
     """Far from the paper's configurations many jumps fail; the cause is the single path's exception."""
     varying = {k: np.append(v, SINGULAR.get(k, v[0])) for k, v in wide_configurations(40, seed=11).items()}
     result = simulate_batch(Parameters(), chunk_size=10, **varying)
-    assert {"singular-stance", "no-flight", "non-finite-stance"} <= set(result.failure)
+    assert {"singular-stance", "unreachable-stance", "non-finite-stance"} <= set(result.failure)
     for k in range(41):
         params = Parameters().replace(**{name: (str(v[k]) if name == "profile" else float(v[k]))
                                          for name, v in varying.items()})
@@ -107,7 +107,8 @@ def test_failures_are_those_of_the_single_path():
             assert result.failure[k] == f"singular-{error.phase}"
             assert result.failure_time[k] == pytest.approx(error.t, abs=1e-12)
         except UnreachableMotionError as error:
-            assert result.failure[k] == "no-flight" and result.failure_time[k] == error.t
+            assert result.failure[k] == ("no-flight" if error.phase == "flight" else "unreachable-stance")
+            assert result.failure_time[k] == error.t
         except JumpError as error:  # the motion diverged
             assert result.failure[k] == f"non-finite-{error.phase}"
             assert result.failure_time[k] == pytest.approx(error.t, abs=2 * params.dt)
