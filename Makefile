@@ -86,3 +86,9 @@ serve: $(STAMP)
 	@$(RERUN) analytics disable >/dev/null 2>&1 || true
 	@echo "serving $(RECORDINGS)/*.rrd: open http://127.0.0.1:$(WEB_PORT)/?url=rerun%2Bhttp%3A%2F%2F127.0.0.1%3A$(GRPC_PORT)%2Fproxy (Ctrl-C stops)"
 	$(RERUN) --serve-web --bind 127.0.0.1 --port $(GRPC_PORT) --web-viewer-port $(WEB_PORT) $(RECORDINGS)/*.rrd
+
+# --- Speed ------------------------------------------------------------------------------------------
+# `make bench`: the batched engine against the single-jump path and scipy's solve_ivp (RK45, DOP853) on
+# the same jumps, in one process (bench/run.py); prints the table and writes reports/bench.json.
+bench: $(STAMP)
+	$(PY) bench/run.py
