@@ -66,13 +66,13 @@ def simulate_flight(params: Parameters, takeoff: PhaseMotion, formulation: str =
     gx_dd, gy_dd = gap.x(tau, 2), gap.y(tau, 2)
 
     if formulation == "reduced":
-        def rates(s, th):
-            w0, w1, w2, condition = solve3(scalar.flight_reduced(th.tolist(), _horner(rx, s), _horner(ry, s), c))
+        def rates(s, th):  # th: a list of 3 floats (integrate's floats=True)
+            w0, w1, w2, condition = solve3(scalar.flight_reduced(th, _horner(rx, s), _horner(ry, s), c))
             if not condition < MAX_CONDITION:
                 raise SingularSystemError("flight", t0 + s, condition, formulation)
-            return np.array([w0, w1, w2])
+            return [w0, w1, w2]
 
-        theta = integrate_phase(rates, tau, q0[[5, 8, 11]], "flight", t_offset=t0)
+        theta = integrate_phase(rates, tau, q0[[5, 8, 11]], "flight", t_offset=t0, floats=True)
         theta_d, condition = solve3_batched(batched.flight_reduced(theta.T, gx_d, gy_d, c))
         check_conditions(condition, t0 + tau, "flight", formulation)
         theta_dd, condition = solve3_batched(batched.flight_reduced_acceleration(theta.T, theta_d.T, gx_dd, gy_dd, c))

@@ -18,19 +18,39 @@ def rk4_step(f, t, x, h):
     return x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
 
 
-def integrate(f, times, x0, check=None, project=None):
+def rk4_step_floats(f, t, x, h):
+    """:func:`rk4_step` for a state that is a list of Python floats (``f`` takes and returns lists).
+
+    The same operations in the same order, so the same numbers to the last bit; for a state of a few
+    numbers it avoids NumPy's overhead per operation on tiny arrays (a third of the single jump's time).
+    """
+    half = 0.5 * h
+    k1 = f(t, x)
+    k2 = f(t + half, [a + half * b for a, b in zip(x, k1)])
+    k3 = f(t + half, [a + half * b for a, b in zip(x, k2)])
+    k4 = f(t + h, [a + h * b for a, b in zip(x, k3)])
+    sixth = h / 6.0
+    return [a + sixth * (b1 + 2.0 * b2 + 2.0 * b3 + b4) for a, b1, b2, b3, b4 in zip(x, k1, k2, k3, k4)]
+
+
+def integrate(f, times, x0, check=None, project=None, floats: bool = False):
     """States at every time of ``times`` (shape (n,)), starting from ``x0`` at ``times[0]``.
 
     ``project(t, x)``, if given, returns the state after each step moved back onto known invariants
     (a correction of the size of the step's error, so the order stays 4). ``check(t, x)`` is called
-    after each step (to stop on non-finite values, say). Returns an array of shape (n,) + x0.shape.
+    after each step (to stop on non-finite values, say). With ``floats`` the state handed to ``f``,
+    ``project`` and ``check`` is a list of floats (:func:`rk4_step_floats`). Returns an array of shape
+    (n,) + x0.shape.
     """
     x = np.asarray(x0, dtype=float)
     out = np.empty((len(times),) + x.shape)
     out[0] = x
+    step = rk4_step
+    if floats:
+        x, step = x.tolist(), rk4_step_floats
     for k in range(len(times) - 1):
         t, h = float(times[k]), float(times[k + 1] - times[k])
-        x = rk4_step(f, t, x, h)
+        x = step(f, t, x, h)
         if project is not None:
             x = project(times[k + 1], x)
         if check is not None:

@@ -16,6 +16,7 @@ formulations together (MODEL.md asks both for 1e-9).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -46,22 +47,23 @@ def check_formulation(formulation: str) -> None:
         raise ValueError(f"formulation: unknown formulation {formulation!r}; expected one of {', '.join(FORMULATIONS)}")
 
 
-def integrate_phase(rates, times, x0, phase: str, project=None, t_offset: float = 0.0):
+def integrate_phase(rates, times, x0, phase: str, project=None, t_offset: float = 0.0, floats: bool = False):
     """:func:`biped.rk4.integrate`, stopping with a :class:`JumpError` when the motion diverges.
 
     A state that is not finite, or arithmetic that overflows in the scalar functions, names the phase
-    and the time (s; ``t_offset`` is added to ``times`` for the message).
+    and the time (s; ``t_offset`` is added to ``times`` for the message). ``floats``: see
+    :func:`biped.rk4.integrate`.
     """
     reached = [float(times[0])]
 
     def check(t, x):
         reached[0] = float(t)
-        if not np.all(np.isfinite(x)):
+        if not (all(map(math.isfinite, x)) if floats else np.all(np.isfinite(x))):
             raise JumpError(f"{phase} phase: the state became non-finite at t = {t_offset + float(t):.6f} s",
                             phase, t_offset + float(t))
 
     try:
-        return integrate(rates, times, x0, check, project)
+        return integrate(rates, times, x0, check, project, floats=floats)
     except (OverflowError, ZeroDivisionError) as error:
         t = t_offset + reached[0]
         raise JumpError(f"{phase} phase: the motion diverges after t = {t:.6f} s ({error})", phase, t) from None
@@ -101,16 +103,16 @@ def simulate_stance(params: Parameters, formulation: str = "reduced") -> PhaseMo
     theta0 = np.array(params.initial_angles)
 
     if formulation == "reduced":
-        def rates(t, x):
-            th, thd = x[:3].tolist(), x[3:].tolist()
+        def rates(t, x):  # x: a list of 6 floats (integrate's floats=True)
+            th, thd = x[:3], x[3:]
             a0, a1, a2, condition = solve3(scalar.stance_reduced(th, thd, com_acceleration(t, Ts, g, profile), c))
             if not condition < MAX_CONDITION:
                 raise SingularSystemError("stance", t, condition, formulation)
-            return np.array([thd[0], thd[1], thd[2], a0, a1, a2])
+            return [thd[0], thd[1], thd[2], a0, a1, a2]
 
         def project(t, x):
             # rows 2-3 of the reduced flight matrix: d(y_cm - y0)/d theta and eq. (21)'s H_cm row
-            th, w = x[:3].tolist(), x[3:].tolist()
+            th, w = x[:3], x[3:]
             j = scalar.flight_reduced(th, 0.0, 0.0, c)
             u, v = j[3:6], j[6:9]
             miss_u = com_vertical_velocity(float(t), Ts, g, profile) - (u[0] * w[0] + u[1] * w[1] + u[2] * w[2])
@@ -119,9 +121,9 @@ def simulate_stance(params: Parameters, formulation: str = "reduced") -> PhaseMo
                 v[0] * v[0] + v[1] * v[1] + v[2] * v[2]
             det = uu * vv - uv * uv
             a, b = (vv * miss_u - uv * miss_v) / det, (uu * miss_v - uv * miss_u) / det
-            return np.array(th + [w[k] + a * u[k] + b * v[k] for k in range(3)])
+            return th + [w[k] + a * u[k] + b * v[k] for k in range(3)]
 
-        states = integrate_phase(rates, times, np.concatenate([theta0, np.zeros(3)]), "stance", project)
+        states = integrate_phase(rates, times, np.concatenate([theta0, np.zeros(3)]), "stance", project, floats=True)
         theta, theta_d = states[:, :3], states[:, 3:]
         theta_dd, condition = solve3_batched(
             batched.stance_reduced(theta.T, theta_d.T, com_acceleration(times, Ts, g, profile), c))

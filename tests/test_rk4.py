@@ -28,3 +28,18 @@ def test_step_is_pure_and_batched():
     assert np.array_equal(x, before)
     assert np.allclose(y[0], before[0] * rk4_step(lambda t, s: -s, 0.0, 1.0, 0.1))
     assert np.allclose(y[1], before[1] * rk4_step(lambda t, s: -s, 0.0, 1.0, 0.2))
+
+
+def test_rk4_step_floats_is_rk4_step_to_the_last_bit():
+    from biped.rk4 import rk4_step, rk4_step_floats
+
+    def f(t, x):
+        return np.array([x[1], -np.sin(x[0]) + 0.3 * t, x[0] * x[1]])
+
+    def f_floats(t, x):
+        return f(t, np.array(x)).tolist()
+
+    x = np.array([0.3, -1.2, 0.7])
+    assert np.array_equal(rk4_step(f, 0.1, x, 1e-3), rk4_step_floats(f_floats, 0.1, x.tolist(), 1e-3))
+    times = np.linspace(0.0, 1.0, 11)
+    assert np.array_equal(integrate(f, times, x), integrate(f_floats, times, x, floats=True))
