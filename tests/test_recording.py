@@ -306,6 +306,14 @@ def link_pixels(png: Path) -> dict[str, np.ndarray]:
             for link, color in LINK_COLORS.items()}
 
 
+def drawn_upright(found) -> bool:
+    """Every link visible, and foot, shank, thigh, torso stacked upwards by their mean image row."""
+    if not all(len(p) >= 50 for p in found.values()):
+        return False
+    rows = {link: p[:, 0].mean() for link, p in found.items()}
+    return rows["foot"] > rows["shank"] > rows["torso"] and rows["foot"] > rows["thigh"]
+
+
 @pytest.mark.skipif(chromium() is None,
                     reason="chromium is not installed at /usr/bin/chromium (apt-get install -y chromium)")
 def test_web_viewer_draws_the_robot(tmp_path, rerun_env):
@@ -329,7 +337,9 @@ def test_web_viewer_draws_the_robot(tmp_path, rerun_env):
                 time.sleep(3)
                 page.screenshot(shot)
                 found = link_pixels(shot)
-                if all(len(p) >= 50 for p in found.values()) or time.monotonic() > deadline:
+                # wait for every link and for their transforms: while chunks still stream in, a link
+                # without its transform yet is drawn at the origin
+                if drawn_upright(found) or time.monotonic() > deadline:
                     break
     finally:
         os.killpg(server.pid, signal.SIGTERM)
@@ -345,4 +355,4 @@ def test_web_viewer_draws_the_robot(tmp_path, rerun_env):
     counts = {link: len(p) for link, p in found.items()}
     assert all(n >= 50 for n in counts.values()), f"link colours in the robot view: {counts}; see {shot}"
     # y up, ground at the bottom: the foot is drawn below the torso (image rows grow downwards)
-    assert found["foot"][:, 0].mean() > found["torso"][:, 0].mean()
+    assert drawn_upright(found), f"the links are not drawn as a standing robot; see {shot}"
