@@ -5,7 +5,9 @@ fixed seed). Methods:
 
 - ``batched``: :func:`biped.batch.simulate_batch` on all ``--jumps`` configurations, in 1 process and
   in ``--workers`` processes;
-- ``single``: :func:`biped.jump.simulate` in a loop over the first ``--slow-jumps`` of them;
+- ``single``: :func:`biped.jump.simulate` in a loop over the first ``--slow-jumps`` of them that the
+  engine found resolved (``BatchResult.resolved``: an unresolved jump is round-off noise, on which no
+  two methods agree);
 - ``RK45``, ``DOP853``: ``scipy.integrate.solve_ivp`` on the same configurations, through the
   single-jump path itself with its RK4 driver swapped for ``solve_ivp``: the same generated scalar
   equations and linear solves, the same phases (stance split at the profile's corner, then the
@@ -80,8 +82,11 @@ class SolveIvp:
     def __init__(self, method: str, tol: float):
         self.method, self.tol, self.evaluations = method, tol, 0
 
-    def __call__(self, f, times, x0, check=None, project=None):
+    def __call__(self, f, times, x0, check=None, project=None, floats=False):
         from scipy.integrate import solve_ivp
+
+        if floats:  # the single path's rates then take and return lists of floats
+            f = (lambda rates: lambda t, y: rates(t, y.tolist()))(f)
 
         times = np.asarray(times, dtype=float)
         steps = np.diff(times)
@@ -160,22 +165,20 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--jumps", type=int, default=10_000, help="configurations for the batched engine")
     parser.add_argument("--slow-jumps", type=int, default=20, help="of those, run by the one-jump methods")
-    parser.add_argument("--calibration", type=int, default=3, help="of those, used to choose solve_ivp's tolerance")
+    parser.add_argument("--calibration", type=int, default=10, help="of those, used to choose solve_ivp's tolerance")
     parser.add_argument("--workers", type=int, default=len(os.sched_getaffinity(0)))
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--output", type=Path, default=ROOT / "reports" / "bench.json")
     args = parser.parse_args(argv)
     values = sample(args.jumps, args.seed)
-    slow = np.arange(min(args.slow_jumps, args.jumps))
-    calibration = slow[:args.calibration]
     methods = {}
 
     def record(name, jumps, seconds, outcome=None, **extra):
         methods[name] = {"jumps": int(jumps), "seconds": seconds, "jumps_per_second": jumps / seconds, **extra}
         if outcome is not None:
-            methods[name]["max_difference_to_batched"] = largest_difference(outcome, engine, rows=slow)
+            methods[name]["max_difference_to_batched"] = largest_difference(outcome, engine_slow)
             methods[name]["max_difference_to_batched_by_outcome"] = {
-                n: largest_difference(outcome, engine, names=(n,), rows=slow) for n in COMPARED}
+                n: largest_difference(outcome, engine_slow, names=(n,)) for n in COMPARED}
         print(f"  {name}: {jumps} jumps in {seconds:.2f} s", file=sys.stderr)
 
     print("bench: batched engine", file=sys.stderr)
@@ -184,6 +187,9 @@ def main(argv=None) -> int:
     result = simulate_batch(Parameters(), **values)
     record("batched, 1 process", args.jumps, time.perf_counter() - start)
     engine = {n: result.outcomes[n] for n in COMPARED}
+    slow = np.flatnonzero(result.ok & result.resolved)[:args.slow_jumps]  # indices into the configurations
+    engine_slow = {n: engine[n][slow] for n in COMPARED}
+    calibration = np.arange(min(args.calibration, len(slow)))  # positions in slow
     start = time.perf_counter()
     parallel = simulate_batch(Parameters(), workers=args.workers, chunk_size=-(-args.jumps // args.workers), **values)
     record(f"batched, {args.workers} processes", args.jumps, time.perf_counter() - start)
@@ -197,12 +203,12 @@ def main(argv=None) -> int:
     some = {k: v[slow] for k, v in values.items()}
     fine = simulate_batch(Parameters(dt=Parameters().dt / 16), **some)
     reference = {n: fine.outcomes[n] for n in COMPARED}
-    engine_error = largest_difference({n: engine[n][slow] for n in COMPARED}, reference, rows=calibration)
-    engine_error_all = largest_difference({n: engine[n][slow] for n in COMPARED}, reference)
+    engine_error = largest_difference(engine_slow, reference, rows=calibration)
+    engine_error_all = largest_difference(engine_slow, reference)
     reference_calibration = {n: reference[n][calibration] for n in COMPARED}
     for method in ("RK45", "DOP853"):
         print(f"bench: solve_ivp {method}: choosing the tolerance", file=sys.stderr)
-        tol, error, tried = calibrate(values, calibration, method, reference_calibration, engine_error)
+        tol, error, tried = calibrate(values, slow[calibration], method, reference_calibration, engine_error)
         print(f"bench: solve_ivp {method} at rtol = atol = {tol:g}", file=sys.stderr)
         outcome, seconds, evaluations = single_path(values, slow, SolveIvp(method, tol))
         record(f"solve_ivp {method}", len(slow), seconds, outcome, tol=tol, calibration_error=error,
@@ -224,7 +230,9 @@ def main(argv=None) -> int:
     report = {
         "configurations": {"seed": args.seed, "jumps": args.jumps, "slow_jumps": len(slow),
                            "calibration_jumps": len(calibration), "ranges": "biped.sweep.DEFAULT_RANGES",
-                           "dt": Parameters().dt, "failed_in_batched": int((~result.ok).sum())},
+                           "dt": Parameters().dt, "failed_in_batched": int((~result.ok).sum()),
+                           "unresolved_in_batched": int((result.ok & ~result.resolved).sum()),
+                           "slow_indices": slow.tolist()},
         "engine_error_to_dt_over_16": {"calibration": engine_error, "slow_jumps": engine_error_all},
         "methods": methods,
         "recording_seconds_per_jump": recording,
@@ -241,6 +249,7 @@ def main(argv=None) -> int:
         diff = entry.get("max_difference_to_batched")
         print(f"{name:<28} {entry['jumps']:>6} {entry['jumps_per_second']:>10.1f} {entry['speedup_vs_single']:>9.1f}x "
               f"{'' if diff is None else f'{diff:.1e}':>27}")
+    print("max |d outcome|: largest difference in the takeoff and landing outcomes (m, m/s, s) on the same jumps")
     print(f"engine error vs dt/16: {engine_error_all:.1e}; solve_ivp tolerances: "
           + ", ".join(f"{m} {methods[f'solve_ivp {m}']['tol']:g}" for m in ("RK45", "DOP853")))
     if recording is not None:

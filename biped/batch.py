@@ -48,13 +48,18 @@ FAILURES = ("singular-stance", "non-finite-stance", "no-flight", "singular-fligh
 
 #: Outcome names: :meth:`Trajectory.outcomes` with ``takeoff`` flattened, then :func:`checks.summary`'s,
 #: then ``max_link_rate``: the largest |phi_i'| over the jump, rad/s (not in results.json). Where
-#: ``dt * max_link_rate`` is not small (say above 0.1 rad per step) the RK4 steps do not resolve the motion
-#: and the outcomes are not to be trusted (two round-off-close implementations then disagree).
+#: ``dt * max_link_rate`` is not small the RK4 steps do not resolve the motion and the outcomes are not to
+#: be trusted (two round-off-close implementations then disagree): see :data:`RESOLVED_ANGLE_STEP`.
 OUTCOMES = ("takeoff_t", "takeoff_com_x", "takeoff_com_y", "takeoff_com_velocity_x", "takeoff_com_velocity_y",
             "flight_time", "foot_horizontal_distance", "foot_max_height", "com_max_height",
             "max_constraint_residual", "max_abs_angular_momentum", "max_abs_zmp",
             "takeoff_vertical_grf", "min_vertical_grf", "required_friction", "min_point_height",
             "knee_min", "knee_max", "hip_min", "hip_max", "max_link_rate")
+
+#: Largest link rotation per RK4 step (rad), dt * max_link_rate, for ``BatchResult.resolved``. Near the
+#: paper's configurations rates stay near 10 rad/s (0.01 rad per step); where a stance comes close to
+#: singular (Ts above about 0.2 s) they reach hundreds or thousands of rad/s, and the jump is noise.
+RESOLVED_ANGLE_STEP = 0.05
 
 _SINGULAR_STANCE, _NONFINITE_STANCE, _NO_FLIGHT, _SINGULAR_FLIGHT, _NONFINITE_FLIGHT, _UNREACHABLE_STANCE = range(1, 7)
 
@@ -97,10 +102,16 @@ class BatchResult:
         """Mask of the jumps that succeeded, (N,)."""
         return self.failure == ""
 
+    @property
+    def resolved(self) -> np.ndarray:
+        """Mask of the jumps whose links turn at most :data:`RESOLVED_ANGLE_STEP` rad per RK4 step, (N,)."""
+        return self.outcomes["max_link_rate"] * self.params.dt <= RESOLVED_ANGLE_STEP
+
     def arrays(self) -> dict[str, np.ndarray]:
-        """Flat name -> array mapping: parameters, outcomes, boolean check flags, failure, failure_time."""
+        """Flat name -> array mapping: parameters, outcomes, boolean check flags, ``resolved``, failure,
+        failure_time."""
         flags = {k: v for k, v in self.checks.items() if v.dtype == bool}
-        return {**self.parameters, **self.outcomes, **flags, "failure": self.failure,
+        return {**self.parameters, **self.outcomes, **flags, "resolved": self.resolved, "failure": self.failure,
                 "failure_time": self.failure_time}
 
 

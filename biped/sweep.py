@@ -9,7 +9,8 @@ simulates the jumps with :func:`biped.batch.simulate_batch` and writes, each an 
 - the outcomes, named as in ``results.json`` (``foot_horizontal_distance``, ``flight_time``,
   ``takeoff_com_x``, ...) and the extremes of :func:`biped.checks.summary`, NaN where the jump failed
   (:data:`biped.batch.OUTCOMES`);
-- the check flags of :func:`biped.checks.evaluate` (``ok``, ``friction_ok``, ...; False where failed);
+- the check flags of :func:`biped.checks.evaluate` (``ok``, ``friction_ok``, ...; False where failed)
+  and ``resolved`` (the RK4 steps resolve the motion: :data:`biped.batch.RESOLVED_ANGLE_STEP`);
 - ``failure`` (the cause, ``""`` for a success) and ``failure_time`` (s, NaN for a success);
 - ``meta``: one JSON string with the seed, the ranges and every shared parameter.
 
@@ -35,13 +36,14 @@ from .parameters import PROFILES, Parameters
 SAMPLED = ("phi1", "phi2", "phi3", "Ts", "kappa_y", "kappa_x")
 
 #: Default ranges, uniform: around the paper's two configurations (phi1 = pi/3 - 0.1 and pi/3 + 0.02,
-#: phi2 = pi, phi3 = 0) and the default stance time 0.203 s, rad and s. Beyond Ts of about 0.21 s many
-#: jumps need link rates of thousands of rad/s in flight (see ``max_link_rate``); kappa_y, kappa_x fixed.
+#: phi2 = pi, phi3 = 0), rad, and stance times up to 0.2 s (the default is 0.203 s): above about 0.2 s
+#: a growing share of stances come close to singular and their jumps need link rates of hundreds of rad/s
+#: that 1 ms steps do not resolve (``resolved`` False, ``max_link_rate``); kappa_y, kappa_x fixed.
 DEFAULT_RANGES = {
     "phi1": (math.pi / 3 - 0.15, math.pi / 3 + 0.05),  # config1 - 0.05 .. config2 + 0.03
     "phi2": (math.pi - 0.1, math.pi + 0.1),
     "phi3": (-0.1, 0.1),
-    "Ts": (0.17, 0.21),
+    "Ts": (0.15, 0.20),
     "kappa_y": (0.8, 0.8),
     "kappa_x": (1.0, 1.0),
 }
