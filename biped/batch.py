@@ -471,7 +471,7 @@ class _Engine:
                             ("takeoff_com_velocity_x", vx), ("takeoff_com_velocity_y", vy),
                             ("takeoff_vertical_grf", Ry)):
             out[name] = value[restore]
-        return {"th": x[:3, restore], "t": t[restore], "x": ox[restore], "y": oy[restore],
+        return {"th": np.ascontiguousarray(x[:3, restore]), "t": t[restore], "x": ox[restore], "y": oy[restore],
                 "vx": vx[restore], "vy": vy[restore]}
 
     def _planned_vy(self, t, corner, width, end):
@@ -487,7 +487,7 @@ class _Engine:
         s1, s2, s3, c1, c2, c3 = trig
         K1, K2, K3 = (k / self.m for k in self.reduced.K)
         u = (K1 * c1, K2 * c2, K3 * c3)  # d(y_cm - y0)/d theta
-        v = self.reduced.momentum_row(self.reduced.differences(trig))
+        v = self.reduced.momentum_row(self.reduced.differences(trig, sines=False))
         w = thd
         vy = self._planned_vy(t, corner, width, end)
         miss_u = vy - (u[0] * w[0] + u[1] * w[1] + u[2] * w[2])
@@ -518,7 +518,7 @@ class _Engine:
         # rates of the gap polynomials, highest power first (flight._rate_coefficients)
         rx = [k * gap.bx[k][order] for k in range(1, 5)][::-1]
         ry = [k * gap.ay[k][order] for k in range(1, 6)][::-1]
-        th = takeoff["th"][:, index]
+        th = np.ascontiguousarray(takeoff["th"][:, index])  # C order: each angle's row contiguous
         run = running.take(index)
         v = run.values
         code = np.zeros(len(index), dtype=np.int8)
@@ -533,7 +533,7 @@ class _Engine:
         def rates(s, theta, k, gap_rates=None, trig=None):
             """RK4's f(tau, theta) for the first k configurations, failing those with a singular system."""
             trig = self.reduced.trig(theta) if trig is None else trig
-            C = self.reduced.differences(trig)
+            C = self.reduced.differences(trig, sines=False)
             gx_d, gy_d = (horner(rx, s, k), horner(ry, s, k)) if gap_rates is None else gap_rates
             entries, (w0, w1, w2, ok) = self.flight_rates(theta, gx_d, gy_d, trig, C)
             _fail(code, when, ~ok, t0[:k] + s, k, _SINGULAR_FLIGHT, entries,

@@ -66,24 +66,45 @@ class ReducedSystems:
         cost of ``np.sin`` and ``np.cos``; entries with a larger |delta| are computed with those. RK4's
         stages 2-4 are such small shifts of the sample's angles (delta = h/2 k1, h/2 k2, h k3).
         """
+        # Horner's scheme in place (fewer temporaries: a quarter faster than the plain expressions)
         d2 = delta * delta
-        sin_d = delta * (1.0 + d2 * (-1 / 6 + d2 * (1 / 120 + d2 * (-1 / 5040))))
-        cos_d = 1.0 + d2 * (-1 / 2 + d2 * (1 / 24 + d2 * (-1 / 720 + d2 * (1 / 40320))))
+        sin_d = d2 * (-1 / 5040)
+        sin_d += 1 / 120
+        sin_d *= d2
+        sin_d -= 1 / 6
+        sin_d *= d2
+        sin_d += 1.0
+        sin_d *= delta  # delta (1 - d2/6 + d2^2/120 - d2^3/5040)
+        cos_d = d2 * (1 / 40320)
+        cos_d -= 1 / 720
+        cos_d *= d2
+        cos_d += 1 / 24
+        cos_d *= d2
+        cos_d -= 0.5
+        cos_d *= d2
+        cos_d += 1.0  # 1 - d2/2 + d2^2/24 - d2^3/720 + d2^4/40320
         sin, cos = trig[:3], trig[3:]
-        out = np.concatenate([sin * cos_d + cos * sin_d, cos * cos_d - sin * sin_d])
-        far = np.flatnonzero(~(np.abs(delta) <= limit))  # also nan
-        if len(far):
-            angle = (th + delta).reshape(-1)[far]
-            out[:3].reshape(-1)[far] = np.sin(angle)
-            out[3:].reshape(-1)[far] = np.cos(angle)
+        out = np.empty(trig.shape)
+        np.multiply(sin, cos_d, out=out[:3])
+        out[:3] += np.multiply(cos, sin_d, out=d2)  # sin(a + d) = sin a cos d + cos a sin d
+        np.multiply(cos, cos_d, out=out[3:])
+        out[3:] -= np.multiply(sin, sin_d, out=d2)  # cos(a + d) = cos a cos d - sin a sin d
+        far = ~(np.abs(delta) <= limit)
+        if far.any():  # masks, not reshape(-1): that would copy an array that is not C-ordered
+            angle = (th + delta)[far]
+            out[:3][far] = np.sin(angle)
+            out[3:][far] = np.cos(angle)
         return out
 
     @staticmethod
-    def differences(trig):
-        """(C12, C13, C23, S12, S13, S23): C_jk = cos(phi_j - phi_k), S_jk = sin(phi_k - phi_j)."""
+    def differences(trig, sines: bool = True):
+        """(C12, C13, C23, S12, S13, S23): C_jk = cos(phi_j - phi_k), S_jk = sin(phi_k - phi_j).
+
+        Without ``sines`` only the cosines (all that the flight system and eq. (21) need).
+        """
         s1, s2, s3, c1, c2, c3 = trig
-        return (c1 * c2 + s1 * s2, c1 * c3 + s1 * s3, c2 * c3 + s2 * s3,
-                s2 * c1 - c2 * s1, s3 * c1 - c3 * s1, s3 * c2 - c3 * s2)
+        C = (c1 * c2 + s1 * s2, c1 * c3 + s1 * s3, c2 * c3 + s2 * s3)
+        return C + (s2 * c1 - c2 * s1, s3 * c1 - c3 * s1, s3 * c2 - c3 * s2) if sines else C
 
     def momentum_row(self, C):
         """Row of eq. (21): H_cm = sum_k row_k phi_k', kg m^2 (3 arrays)."""
@@ -141,7 +162,7 @@ class ReducedSystems:
         ``gx_d``, ``gy_d`` are the gap rates of eqs. (19)-(20), m/s.
         """
         s1, s2, s3, c1, c2, c3 = trig
-        C = self.differences(trig) if C is None else C
+        C = self.differences(trig, sines=False) if C is None else C
         K1, K2, K3 = (k / self.m for k in self.K)
         return (-K1 * s1, -K2 * s2, -K3 * s3, K1 * c1, K2 * c2, K3 * c3) + self.momentum_row(C) + (gx_d, gy_d, 0.0)
 

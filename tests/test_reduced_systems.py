@@ -45,3 +45,11 @@ def test_shifted_trig_is_trig_of_the_sum():
     delta = RNG.uniform(-1, 1, (3, N)) * RNG.choice([1e-9, 1e-3, SHIFT_LIMIT, 3 * SHIFT_LIMIT], (3, N))
     trig = ReducedSystems.trig(TH)
     assert np.max(np.abs(ReducedSystems.shifted_trig(trig, TH, delta) - ReducedSystems.trig(TH + delta))) < 1e-15
+
+
+def test_shifted_trig_of_arrays_in_any_memory_order():
+    delta = RNG.uniform(-1, 1, (3, N)) * RNG.choice([1e-3, 3 * SHIFT_LIMIT], (3, N))
+    th_f, delta_f = np.asfortranarray(TH), np.asfortranarray(delta)
+    trig_f = np.asfortranarray(ReducedSystems.trig(TH))
+    assert np.array_equal(ReducedSystems.shifted_trig(trig_f, th_f, delta_f),
+                          ReducedSystems.shifted_trig(ReducedSystems.trig(TH), TH, delta))
