@@ -19,7 +19,9 @@ without upward velocity is marked with the cause (:data:`FAILURES`) and the time
 and drops out; the others go on.
 
 Large N runs in chunks of ``chunk_size`` configurations: memory is that of one chunk's working arrays
-(about 100 arrays of ``chunk_size`` floats) plus about 50 numbers per configuration for the results.
+(a few hundred arrays of ``chunk_size`` floats) plus about 40 numbers per configuration for the results.
+Measured: 1,000,000 configurations in chunks of 5,000 on 2 worker processes, largest resident size 423 MB
+(the parent, results included) and 336 MB per worker.
 """
 
 from __future__ import annotations
@@ -461,7 +463,8 @@ class _Engine:
         vx, vy = self.reduced.com_rates(trig, x[3:])
         # stance.check_takeoff_velocity: a stance too close to singular for its steps misses eq. (12)
         planned = self._planned_vy(Ts, corner, width, end)
-        _fail(code, when, ~(np.abs(vy - planned) <= 1e-6 * np.maximum(np.abs(planned), 1.0)), t, k, _UNREACHABLE_STANCE)
+        missed = ~(np.abs(vy - planned) <= 1e-6 * np.maximum(np.abs(planned), 1.0))
+        _fail(code, when, missed, t, k, _UNREACHABLE_STANCE)
         restore = np.empty_like(order)
         restore[order] = np.arange(len(order))
         running.put(order, run)

@@ -177,7 +177,8 @@ class ReducedSystems:
         s1, s2, s3, c1, c2, c3 = trig
         K1, K2, K3 = self.K
         w1, w2, w3 = thd
-        v = (-(K1 * s1 * w1 + K2 * s2 * w2 + K3 * s3 * w3) / self.m, (K1 * c1 * w1 + K2 * c2 * w2 + K3 * c3 * w3) / self.m)
+        v = (-(K1 * s1 * w1 + K2 * s2 * w2 + K3 * s3 * w3) / self.m,
+             (K1 * c1 * w1 + K2 * c2 * w2 + K3 * c3 * w3) / self.m)
         if thdd is None:
             return v
         q1, q2, q3 = w1 * w1, w2 * w2, w3 * w3

@@ -135,7 +135,8 @@ def test_repeats_exactly():
 def test_results_are_arrays_of_one_length(batch):
     arrays = batch.arrays()
     assert {len(v) for v in arrays.values()} == {len(ROWS)}
-    assert set(OUTCOMES) <= set(arrays) and {"ok", "friction_ok", "failure", "failure_time", "Ts", "phi1"} <= set(arrays)
+    assert set(OUTCOMES) <= set(arrays)
+    assert {"ok", "friction_ok", "resolved", "failure", "failure_time", "Ts", "phi1"} <= set(arrays)
     assert arrays["failure"].dtype.kind == "U" and arrays["ok"].dtype == bool
 
 
