@@ -164,7 +164,7 @@ def calibrate(values, indices, method, reference, target) -> tuple[float, float,
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--jumps", type=int, default=10_000, help="configurations for the batched engine")
-    parser.add_argument("--slow-jumps", type=int, default=20, help="of those, run by the one-jump methods")
+    parser.add_argument("--slow-jumps", type=int, default=50, help="of those, run by the one-jump methods")
     parser.add_argument("--calibration", type=int, default=10, help="of those, used to choose solve_ivp's tolerance")
     parser.add_argument("--workers", type=int, default=len(os.sched_getaffinity(0)))
     parser.add_argument("--seed", type=int, default=0)
