@@ -32,6 +32,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import jump
 from .checks import CheckLimits, evaluate
 from .gap import GapPolynomials
 from .generated import batched as generated
@@ -58,10 +59,9 @@ OUTCOMES = ("takeoff_t", "takeoff_com_x", "takeoff_com_y", "takeoff_com_velocity
             "takeoff_vertical_grf", "min_vertical_grf", "required_friction", "min_point_height",
             "knee_min", "knee_max", "hip_min", "hip_max", "max_link_rate")
 
-#: Largest link rotation per RK4 step (rad), dt * max_link_rate, for ``BatchResult.resolved``. Near the
-#: paper's configurations rates stay near 10 rad/s (0.01 rad per step); where a stance comes close to
-#: singular (Ts above about 0.2 s) they reach hundreds or thousands of rad/s, and the jump is noise.
-RESOLVED_ANGLE_STEP = 0.05
+#: Largest link rotation per RK4 step (rad), dt * max_link_rate, for ``BatchResult.resolved``: the
+#: single-jump path raises UnresolvedMotionError beyond it (see :data:`biped.jump.RESOLVED_ANGLE_STEP`).
+RESOLVED_ANGLE_STEP = jump.RESOLVED_ANGLE_STEP
 
 _SINGULAR_STANCE, _NONFINITE_STANCE, _NO_FLIGHT, _SINGULAR_FLIGHT, _NONFINITE_FLIGHT, _UNREACHABLE_STANCE = range(1, 7)
 

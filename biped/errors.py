@@ -30,3 +30,19 @@ class SingularSystemError(JumpError):
 
 class UnreachableMotionError(JumpError):
     """The prescribed motion cannot be reached (e.g. no upward velocity at takeoff)."""
+
+
+class UnresolvedMotionError(JumpError):
+    """The links turn too far in one RK4 step for the steps to resolve the motion.
+
+    Close to a singular configuration (a leg nearly straight before takeoff) the joint rates grow to
+    hundreds of rad/s; the result is then round-off noise, not a jump. ``rate`` is the largest link
+    rate, rad/s.
+    """
+
+    def __init__(self, phase: str, t: float, rate: float, dt: float, limit: float):
+        self.rate = rate
+        super().__init__(
+            f"{phase} phase: a link turns at {rate:.4g} rad/s at t = {t:.6f} s, {rate * dt:.3g} rad per "
+            f"RK4 step (more than {limit}): dt = {dt} s does not resolve the motion, which is close to "
+            "singular (a straightening leg)", phase, t)

@@ -138,7 +138,7 @@ class _Problem:
 
 
 def solve_jump(D: float, H: float, base: Parameters | None = None, limits: CheckLimits = CheckLimits(),
-               search_dt: float = 5e-3, tolerance: float = 1e-3, maxiter: int = 60) -> JumpDesign:
+               search_dt: float = 2e-3, tolerance: float = 1e-3, maxiter: int = 60) -> JumpDesign:
     """Find a jump that lands ``D`` m ahead over a wall of height ``H`` m at mid-flight.
 
     Starts from ``base`` (default: configuration 1). ``tolerance`` (m) is how close the final landing

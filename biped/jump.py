@@ -4,10 +4,18 @@ from __future__ import annotations
 
 import numpy as np
 
+from .errors import UnresolvedMotionError
 from .flight import simulate_flight
 from .parameters import Parameters
 from .stance import simulate_stance
 from .trajectory import FLIGHT, STANCE, Trajectory
+
+
+#: Largest link rotation per RK4 step (rad), max |phi_i'| dt, for a jump to count as resolved by its
+#: steps. Near the paper's configurations rates stay near 10 rad/s (0.01 rad per step); where a stance
+#: comes close to singular (Ts above about 0.2 s) they reach hundreds or thousands of rad/s, and the
+#: jump is noise (two round-off-close implementations then disagree by metres).
+RESOLVED_ANGLE_STEP = 0.05
 
 
 def simulate(params: Parameters | None = None, formulation: str = "reduced") -> Trajectory:
@@ -26,13 +34,22 @@ def simulate(params: Parameters | None = None, formulation: str = "reduced") -> 
     SingularSystemError
         If a phase's linear system becomes singular or ill-conditioned (names phase, time, condition).
     UnreachableMotionError
-        If the stance ends without upward CoM velocity.
+        If the stance ends without upward CoM velocity, or with another than eq. (12) prescribes.
+    UnresolvedMotionError
+        If a link turns more than :data:`RESOLVED_ANGLE_STEP` rad in one step: dt is too coarse for a
+        motion this close to singular.
     """
     params = Parameters() if params is None else params
     stance = simulate_stance(params, formulation)
     flight, gap = simulate_flight(params, stance, formulation)
     phase = np.concatenate([np.full(len(stance.t), STANCE), np.full(len(flight.t) - 1, FLIGHT)]).astype(np.int8)
     join = lambda a, b: np.concatenate([a, b[1:]])  # noqa: E731  (the takeoff sample is the stance's)
-    return Trajectory(t=join(stance.t, flight.t), q=join(stance.q, flight.q), qd=join(stance.qd, flight.qd),
-                      qdd=join(stance.qdd, flight.qdd), phase=phase, params=params, gap=gap,
-                      formulation=formulation)
+    trajectory = Trajectory(t=join(stance.t, flight.t), q=join(stance.q, flight.q), qd=join(stance.qd, flight.qd),
+                            qdd=join(stance.qdd, flight.qdd), phase=phase, params=params, gap=gap,
+                            formulation=formulation)
+    rates = np.max(np.abs(trajectory.qd[:, [5, 8, 11]]), axis=1)
+    k = int(np.argmax(rates))
+    if rates[k] * params.dt > RESOLVED_ANGLE_STEP:
+        raise UnresolvedMotionError("stance" if phase[k] == STANCE else "flight", float(trajectory.t[k]),
+                                    float(rates[k]), params.dt, RESOLVED_ANGLE_STEP)
+    return trajectory

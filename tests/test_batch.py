@@ -5,7 +5,7 @@ import pytest
 
 from biped import checks
 from biped.batch import FAILURES, OUTCOMES, configurations, simulate_batch
-from biped.errors import JumpError, SingularSystemError, UnreachableMotionError
+from biped.errors import JumpError, SingularSystemError, UnreachableMotionError, UnresolvedMotionError
 from biped.jump import simulate
 from biped.parameters import CONFIGURATIONS, Parameters
 
@@ -109,11 +109,13 @@ def test_failures_are_those_of_the_single_path():
         except UnreachableMotionError as error:
             assert result.failure[k] == ("no-flight" if error.phase == "flight" else "unreachable-stance")
             assert result.failure_time[k] == error.t
+        except UnresolvedMotionError:  # the batch keeps the jump and flags it unresolved
+            assert result.failure[k] == "" and not result.resolved[k]
         except JumpError as error:  # the motion diverged
             assert result.failure[k] == f"non-finite-{error.phase}"
             assert result.failure_time[k] == pytest.approx(error.t, abs=2 * params.dt)
         else:
-            assert result.failure[k] == ""
+            assert result.failure[k] == "" and result.resolved[k]
     assert set(result.failure) <= {""} | set(FAILURES)
 
 

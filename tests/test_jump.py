@@ -143,3 +143,15 @@ def test_trajectory_is_frozen_and_repeatable(case):
     assert np.array_equal(again.q, r.q) and np.array_equal(again.t, r.t)
     assert set(r.arrays()) == {"t", "q", "qd", "phase"}
     assert r.phase[r.takeoff_index] == 0 and r.phase[r.takeoff_index + 1] == 1
+
+
+def test_a_motion_the_steps_cannot_resolve_raises():
+    """Ts = 0.22 s: the links whip round at hundreds of rad/s in flight; the jump is not returned."""
+    from biped.errors import UnresolvedMotionError
+    from biped.jump import RESOLVED_ANGLE_STEP
+
+    with pytest.raises(UnresolvedMotionError, match="flight phase: a link turns at") as info:
+        simulate(Parameters(Ts=0.22))
+    assert info.value.rate * 1e-3 > RESOLVED_ANGLE_STEP
+    r = jump("config1-paper")  # the paper's jump is well resolved
+    assert np.max(np.abs(r.qd[:, [5, 8, 11]])) * r.params.dt < RESOLVED_ANGLE_STEP / 2
