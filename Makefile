@@ -53,7 +53,10 @@ $(REPORTS)/html/%.html: $(REPORTS)/notebooks/%.ipynb
 $(REPORTS)/results.json $(REPORTS)/index.html &: $(EXECUTED) $(HTML) biped/reports.py
 	@$(PY) -m biped.reports $(REPORTS)
 
-reports: $(REPORTS)/index.html
+# Every core by default (the runs are independent); `make reports JOBS=1` runs them one at a time.
+JOBS ?= $(shell nproc 2>/dev/null || echo 2)
+reports: $(STAMP)
+	@$(MAKE) --no-print-directory -j$(JOBS) $(REPORTS)/index.html
 
 clean:
 	rm -rf reports/notebooks reports/html reports/figures reports/data reports/recordings reports/runs \
