@@ -40,7 +40,9 @@ def build_parser() -> argparse.ArgumentParser:
                       help="change a parameter (several allowed), e.g. --set Ts=0.25 --set profile=zero-force")
     jump.add_argument("--formulation", choices=("reduced", "body"), default="reduced",
                       help="joint angles (fast, default) or the paper's 12 body coordinates")
-    jump.add_argument("--output", type=Path, help="also write DIR/<name>.npz and DIR/<name>.json")
+    jump.add_argument("--output", type=Path,
+                      help="also write DIR/<name>.npz (t, q, qd, phase, torque, grf), DIR/<name>.json "
+                           "(parameters, outcomes, checks, peak torques) and DIR/<name>.rrd (Rerun)")
     jump.add_argument("--name", help="file name stem in DIR (default: config1, config2)")
     from . import sweep  # its options and the documented default ranges
 
@@ -94,9 +96,11 @@ def run_jump(args) -> int:
 
 def write_outputs(directory: Path, name: str, trajectory, record) -> None:
     """Every file of one jump, each written whole or not at all: .npz, .json and the Rerun .rrd."""
+    from .inverse_dynamics import joint_loads
     from .recording import write_recording  # imports rerun, which only this output needs
 
-    write_npz(directory / f"{name}.npz", trajectory.arrays())
+    loads = joint_loads(trajectory)
+    write_npz(directory / f"{name}.npz", {**trajectory.arrays(), "torque": loads.torque, "grf": loads.grf})
     write_json(directory / f"{name}.json", record)
     write_recording(trajectory, directory / f"{name}.rrd", name)
 

@@ -3,7 +3,8 @@
 Names are those of the notebooks issue's ``results.json``: ``parameters`` (every parameter by name,
 derived inertias included), ``takeoff``, ``flight_time``, ``foot_horizontal_distance``,
 ``foot_max_height``, ``com_max_height``, ``max_constraint_residual``, ``max_abs_angular_momentum``,
-``max_abs_zmp``, and ``paper`` with the paper's reported values where it reports any.
+``max_abs_zmp``, ``paper`` with the paper's reported values where it reports any, ``checks`` and
+``peak_torque``/``peak_power`` (each keyed ankle, knee, hip).
 """
 
 from __future__ import annotations
@@ -35,11 +36,17 @@ def paper_configuration(params) -> str | None:
 
 
 def jump_record(trajectory: Trajectory) -> dict:
-    """The jump's parameters and outcomes, and the paper's values for its configuration."""
+    """The jump's parameters and outcomes, the paper's values for its configuration, the physical checks
+    (:mod:`biped.checks`) and the peak joint torques and powers (:mod:`biped.inverse_dynamics`)."""
+    from .checks import check_jump
+    from .inverse_dynamics import joint_loads
+
     record = {"parameters": trajectory.params.as_dict(), "formulation": trajectory.formulation}
     record.update(trajectory.outcomes())
     config = paper_configuration(trajectory.params)
     record["paper"] = PAPER.get(config, {})
+    record["checks"] = check_jump(trajectory)
+    record.update(joint_loads(trajectory).peaks())
     return record
 
 

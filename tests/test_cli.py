@@ -14,12 +14,14 @@ def test_jump_prints_and_writes(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "foot horizontal distance" in out
     data = np.load(tmp_path / "config2.npz")
-    assert set(data.files) == {"t", "q", "qd", "phase"} and data["q"].shape[1] == 12
+    assert set(data.files) == {"t", "q", "qd", "phase", "torque", "grf"} and data["q"].shape[1] == 12
+    assert data["torque"].shape == (len(data["t"]), 3) and data["grf"].shape == (len(data["t"]), 2)
     record = json.loads((tmp_path / "config2.json").read_text())
     assert set(Parameters.names()) <= set(record["parameters"])
     assert record["parameters"]["kappa_y"] == 0.7 and record["parameters"]["I3"] == pytest.approx(0.6)
     for key in ("takeoff", "flight_time", "foot_horizontal_distance", "foot_max_height", "com_max_height",
-                "max_constraint_residual", "max_abs_angular_momentum", "max_abs_zmp"):
+                "max_constraint_residual", "max_abs_angular_momentum", "max_abs_zmp", "checks", "peak_torque",
+                "peak_power"):
         assert key in record
     assert len(data["t"]) == len(data["q"])
 
