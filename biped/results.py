@@ -17,6 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .checks import check_jump
+from .inverse_dynamics import joint_loads
 from .parameters import CONFIGURATIONS
 from .trajectory import Trajectory
 
@@ -38,9 +40,6 @@ def paper_configuration(params) -> str | None:
 def jump_record(trajectory: Trajectory) -> dict:
     """The jump's parameters and outcomes, the paper's values for its configuration, the physical checks
     (:mod:`biped.checks`) and the peak joint torques and powers (:mod:`biped.inverse_dynamics`)."""
-    from .checks import check_jump
-    from .inverse_dynamics import joint_loads
-
     record = {"parameters": trajectory.params.as_dict(), "formulation": trajectory.formulation}
     record.update(trajectory.outcomes())
     config = paper_configuration(trajectory.params)
