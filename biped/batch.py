@@ -15,7 +15,9 @@ Only per-configuration summaries are kept, updated sample by sample: the outcome
 A configuration whose system becomes singular or ill-conditioned (condition >=
 :data:`biped.linear_systems.MAX_CONDITION`), whose state becomes non-finite, whose takeoff velocity misses
 the integral of eq. (12) (:func:`biped.stance.check_takeoff_velocity`), or that leaves the stance
-without upward velocity is marked with the cause (:data:`FAILURES`) and the time, gets NaN outcomes,
+without upward velocity, or whose links turn more than :data:`RESOLVED_ANGLE_STEP` rad in one step
+(``unresolved``: the single path's UnresolvedMotionError) is marked with the cause (:data:`FAILURES`)
+and the time (not recorded for ``unresolved``), gets NaN outcomes,
 and drops out; the others go on.
 
 Large N runs in chunks of ``chunk_size`` configurations: memory is that of one chunk's working arrays
@@ -47,7 +49,7 @@ VARYING = ("phi1", "phi2", "phi3", "Ts", "kappa_y", "kappa_x", "profile")
 
 #: Causes of a failed jump, as written in ``BatchResult.failure`` ("" for a jump that succeeded).
 FAILURES = ("singular-stance", "non-finite-stance", "no-flight", "singular-flight", "non-finite-flight",
-            "unreachable-stance")
+            "unreachable-stance", "unresolved")
 
 #: Outcome names: :meth:`Trajectory.outcomes` with ``takeoff`` flattened, then :func:`checks.summary`'s,
 #: then ``max_link_rate``: the largest |phi_i'| over the jump, rad/s (not in results.json). Where
@@ -63,7 +65,8 @@ OUTCOMES = ("takeoff_t", "takeoff_com_x", "takeoff_com_y", "takeoff_com_velocity
 #: single-jump path raises UnresolvedMotionError beyond it (see :data:`biped.jump.RESOLVED_ANGLE_STEP`).
 RESOLVED_ANGLE_STEP = jump.RESOLVED_ANGLE_STEP
 
-_SINGULAR_STANCE, _NONFINITE_STANCE, _NO_FLIGHT, _SINGULAR_FLIGHT, _NONFINITE_FLIGHT, _UNREACHABLE_STANCE = range(1, 7)
+(_SINGULAR_STANCE, _NONFINITE_STANCE, _NO_FLIGHT, _SINGULAR_FLIGHT, _NONFINITE_FLIGHT, _UNREACHABLE_STANCE,
+ _UNRESOLVED) = range(1, 8)
 
 
 @dataclass(frozen=True)
@@ -211,6 +214,13 @@ def simulate_batch(params: Parameters | None = None, *, chunk_size: int = 10_000
             outcomes[name][part] = chunk[name]
         if progress is not None:
             progress(part.stop - part.start)
+    # a jump the steps do not resolve is noise: the single path raises UnresolvedMotionError; here it
+    # fails with NaN outcomes (its max_link_rate, the evidence, is kept; the time is not recorded)
+    unresolved = (failure == 0) & ~(outcomes["max_link_rate"] * params.dt <= RESOLVED_ANGLE_STEP)
+    failure[unresolved] = _UNRESOLVED
+    for name in OUTCOMES:
+        if name != "max_link_rate":
+            outcomes[name][unresolved] = np.nan
     checks = evaluate({k: outcomes[k] for k in ("takeoff_vertical_grf", "min_vertical_grf", "required_friction",
                                                 "max_abs_zmp", "min_point_height", "knee_min", "knee_max",
                                                 "hip_min", "hip_max")},

@@ -44,6 +44,11 @@ def build_parser() -> argparse.ArgumentParser:
                       help="also write DIR/<name>.npz (t, q, qd, phase, torque, grf), DIR/<name>.json "
                            "(parameters, outcomes, checks, peak torques) and DIR/<name>.rrd (Rerun)")
     jump.add_argument("--name", help="file name stem in DIR (default: config1, config2)")
+
+    def one_line_error(message):  # argparse's usage block would hide the one line that matters
+        jump.exit(2, f"{jump.prog}: error: {message}\n")
+
+    jump.error = one_line_error
     from . import sweep  # its options and the documented default ranges
 
     sweep.add_arguments(commands.add_parser("sweep", help="sample many jumps, simulate them, write one .npz",
@@ -83,6 +88,8 @@ def run_jump(args) -> int:
 
     params = jump_parameters(args)
     name = args.name or (f"config{args.config}" if not str(args.config).startswith("config") else args.config)
+    if not name or "/" in name or "\\" in name or name in (".", ".."):
+        raise UsageError(f"--name: {name!r} must be a plain file name stem, without a folder")
     if args.output is not None and args.output.exists() and not args.output.is_dir():
         raise UsageError(f"--output: {args.output} exists and is not a directory")
     trajectory = simulate(params, args.formulation)

@@ -44,5 +44,5 @@ class UnresolvedMotionError(JumpError):
         self.rate = rate
         super().__init__(
             f"{phase} phase: a link turns at {rate:.4g} rad/s at t = {t:.6f} s, {rate * dt:.3g} rad per "
-            f"RK4 step (more than {limit}): dt = {dt} s does not resolve the motion, which is close to "
-            "singular (a straightening leg)", phase, t)
+            f"RK4 step (more than {limit}): dt = {dt} s does not resolve the motion (a smaller dt may; "
+            "rates of hundreds of rad/s mean a configuration close to singular, a straightening leg)", phase, t)

@@ -18,6 +18,9 @@ CONFIGURATIONS = {
     "config2": {"phi1": math.pi / 3 + 0.02, "phi2": math.pi, "phi3": 0.0},
 }
 
+#: Most RK4 steps a stance may take (dt >= Ts / 1e5): beyond, one jump would run for minutes.
+MAX_STANCE_STEPS = 1e5
+
 LENGTHS = ("l0", "l1", "l2", "l3")
 MASSES = ("m0", "m1", "m2", "m3")
 INERTIAS = ("I0", "I1", "I2", "I3")
@@ -72,6 +75,9 @@ class Parameters:
             raise ValueError(f"profile: unknown profile {self.profile!r}; expected one of {', '.join(PROFILES)}")
         if self.dt > self.Ts:
             raise ValueError(f"dt: {self.dt!r} s is larger than the stance time Ts = {self.Ts!r} s")
+        if self.Ts / self.dt > MAX_STANCE_STEPS:
+            raise ValueError(f"dt: {self.dt!r} s is too small: the stance alone would take {self.Ts / self.dt:.3g} "
+                             f"RK4 steps (at most {MAX_STANCE_STEPS:g})")
 
     # -- construction -------------------------------------------------------------------------
     @classmethod
@@ -141,7 +147,9 @@ class Parameters:
 
 
 def _check_finite(name, value) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
+    if isinstance(value, bool):
+        raise ValueError(f"{name}: {value!r} is not a number")
+    if not isinstance(value, (int, float)):
         try:
             value = float(value)
         except (TypeError, ValueError):

@@ -11,7 +11,8 @@ simulates the jumps with :func:`biped.batch.simulate_batch` and writes, each an 
   (:data:`biped.batch.OUTCOMES`);
 - the check flags of :func:`biped.checks.evaluate` (``ok``, ``friction_ok``, ...; False where failed)
   and ``resolved`` (the RK4 steps resolve the motion: :data:`biped.batch.RESOLVED_ANGLE_STEP`);
-- ``failure`` (the cause, ``""`` for a success) and ``failure_time`` (s, NaN for a success);
+- ``failure`` (the cause, ``""`` for a success) and ``failure_time`` (s, NaN for a success and for
+  ``unresolved``);
 - ``meta``: one JSON string with the seed, the ranges and every shared parameter.
 
 The same seed gives the same file, byte for byte; the first n samples of a sweep are those of a

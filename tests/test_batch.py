@@ -109,8 +109,9 @@ def test_failures_are_those_of_the_single_path():
         except UnreachableMotionError as error:
             assert result.failure[k] == ("no-flight" if error.phase == "flight" else "unreachable-stance")
             assert result.failure_time[k] == error.t
-        except UnresolvedMotionError:  # the batch keeps the jump and flags it unresolved
-            assert result.failure[k] == "" and not result.resolved[k]
+        except UnresolvedMotionError:
+            assert result.failure[k] == "unresolved" and not result.resolved[k]
+            assert np.isnan(result.outcomes["foot_horizontal_distance"][k]) and not result.checks["ok"][k]
         except JumpError as error:  # the motion diverged
             assert result.failure[k] == f"non-finite-{error.phase}"
             assert result.failure_time[k] == pytest.approx(error.t, abs=2 * params.dt)

@@ -50,3 +50,18 @@ def test_singular_jump_exits_1_and_writes_nothing(tmp_path, capsys):
     assert code == 1
     assert "condition number" in capsys.readouterr().err
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--formulation", "x"], "invalid choice: 'x'"),
+    (["--set"], "expected one argument"),
+    (["--name", "../escape"], "--name: '../escape' must be a plain file name stem"),
+    (["--set", "dt=1e-300"], "dt: 1e-300 s is too small"),
+])
+def test_argument_errors_are_one_line_too(tmp_path, args, message):
+    result = subprocess.run([sys.executable, "-m", "biped", "jump", *args, "--output", str(tmp_path / "out")],
+                            capture_output=True, text=True)
+    assert result.returncode == 2
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and message in lines[0]
+    assert not (tmp_path / "out").exists() and not (tmp_path / "escape.npz").exists()

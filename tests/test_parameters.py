@@ -54,3 +54,10 @@ def test_frozen_and_round_trip():
         p.Ts = 1.0
     assert Parameters.from_dict(p.as_dict()) == p
     assert list(p.as_dict()) == list(Parameters.names())
+
+
+def test_booleans_and_absurd_steps_are_refused():
+    with pytest.raises(ValueError, match="^Ts: True is not a number"):
+        Parameters(Ts=True)
+    with pytest.raises(ValueError, match="^dt: 1e-09 s is too small"):
+        Parameters(dt=1e-9)
