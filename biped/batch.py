@@ -43,6 +43,7 @@ from .linear_systems import MAX_CONDITION, solve3_columns
 from .parameters import PROFILES, Parameters
 from .profiles import CORNER, END_VALUE
 from .reduced_systems import ReducedSystems
+from .trajectory import LOADED_FRACTION
 
 #: Parameters that may differ from one configuration to the next (the rest are shared).
 VARYING = ("phi1", "phi2", "phi3", "Ts", "kappa_y", "kappa_x", "profile")
@@ -434,7 +435,7 @@ class _Engine:
             _, (ax, ay) = self.reduced.com_rates(trig, x[3:], acc)
             Rx, Ry = m * ax, m * (ay + g)
             moment = entries[6] * acc[0] + entries[7] * acc[1] + entries[8] * acc[2] - entries[11]
-            loaded = Ry > 1e-6 * m * g
+            loaded = Ry > LOADED_FRACTION * m * g
             _min(v["min_vertical_grf"], k, Ry)
             _max(v["required_friction"], k, np.where(loaded, np.abs(Rx) / Ry, -np.inf))
             _max(v["max_abs_zmp"], k, np.where(loaded, np.abs(moment / Ry), -np.inf))

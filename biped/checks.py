@@ -72,13 +72,12 @@ def joint_flexion(q) -> np.ndarray:
 def summary(trajectory: Trajectory) -> dict[str, float]:
     """The extremes the checks compare, from one trajectory (the batched engine makes the same)."""
     r = trajectory
-    force = r.grf[r.stance]
-    loaded = force[:, 1] > 1e-6 * r.params.total_mass * r.params.g
+    force, loaded = r.grf[r.stance], r.grf[r.loaded]  # N, (n_stance, 2) and (n_loaded, 2)
     flexion = joint_flexion(r.q)
     return {
         "takeoff_vertical_grf": float(r.grf[r.takeoff_index, 1]),
         "min_vertical_grf": float(np.min(force[:, 1])),
-        "required_friction": float(np.max(np.abs(force[loaded, 0]) / force[loaded, 1])),
+        "required_friction": float(np.max(np.abs(loaded[:, 0]) / loaded[:, 1])),
         "max_abs_zmp": float(np.max(np.abs(r.zmp))),
         "min_point_height": float(np.min(lowest_point_height(r.q, r.params))),
         "knee_min": float(np.min(flexion[:, 0])), "knee_max": float(np.max(flexion[:, 0])),

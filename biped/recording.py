@@ -156,8 +156,7 @@ def time_series(trajectory: Trajectory) -> dict[str, tuple[np.ndarray, np.ndarra
     """
     every = np.arange(len(trajectory.t))
     q = np.asarray(trajectory.q)
-    loaded = np.flatnonzero(trajectory.stance & (trajectory.grf[:, 1] > 1e-6 * trajectory.params.total_mass
-                                                 * trajectory.params.g))
+    loaded = np.flatnonzero(trajectory.loaded)
     flexion = joint_flexion(q)
     torque = joint_loads(trajectory).torque
     return {

@@ -15,6 +15,11 @@ from .zmp import ground_reaction_force, zmp_moment, zmp_x
 
 STANCE, FLIGHT = 0, 1
 
+#: A stance sample counts as loaded when R_y exceeds this fraction of the weight m g: there the ZMP
+#: (eq. 14's moment over R_y) and the friction ratio |R_x| / R_y are defined. The ``zero-force``
+#: profile's takeoff sample (R_y = 0, 0/0) is not.
+LOADED_FRACTION = 1e-6
+
 
 @dataclass(frozen=True, eq=False)
 class Trajectory:
@@ -97,14 +102,19 @@ class Trajectory:
         return force
 
     @cached_property
+    def loaded(self) -> np.ndarray:
+        """Stance samples with R_y > :data:`LOADED_FRACTION` m g, (N,): where R's ratios are defined."""
+        weight = self.params.total_mass * self.params.g
+        return self.stance & (self.grf[:, 1] > LOADED_FRACTION * weight)
+
+    @property
     def zmp_mask(self) -> np.ndarray:
-        """Samples where the ZMP is defined, (N,): stance with R_y > 1e-6 m g.
+        """Samples where the ZMP is defined, (N,): the :attr:`loaded` ones.
 
         The ZMP is the moment of eq. (14) over R_y; with the ``zero-force`` profile R_y reaches 0 at
         takeoff, where the ZMP is undefined (0/0) and is left out.
         """
-        force = ground_reaction_force(self.qdd, self.params)[:, 1]
-        return self.stance & (force > 1e-6 * self.params.total_mass * self.params.g)
+        return self.loaded
 
     @cached_property
     def zmp(self) -> np.ndarray:
