@@ -64,14 +64,26 @@ $(REPORTS)/notebooks/$(basename $(notdir $(1))).ipynb: notebooks/$(notdir $(pats
 endef
 $(foreach run,$(RUN_FILES),$(eval $(call RUN_RULE,$(run))))
 
-$(REPORTS)/html/%.html: $(REPORTS)/notebooks/%.ipynb tools/report_html.py $(MATHJAX)
+# One page: `make reports/html/<run>.html`.
+HTML_TOOLS := tools/report_html.py tools/run_notebook.py
+$(REPORTS)/html/%.html: $(REPORTS)/notebooks/%.ipynb $(HTML_TOOLS) | $(MATHJAX)
 	@$(PY) tools/report_html.py $< $@
+
+# Every page, in one process (nbconvert starts once, not once a page): the pages missing or older than
+# their executed notebook or the tools. A page deleted by hand is made again (FORCE).
+HTML_MISSING := $(filter-out $(wildcard $(HTML)),$(HTML))
+$(BUILD)/html.stamp: $(EXECUTED) $(HTML_TOOLS) $(if $(HTML_MISSING),FORCE) | $(MATHJAX)
+	@$(PY) tools/report_html.py --stale $(REPORTS)/html --depends $(HTML_TOOLS) -- $(EXECUTED)
+	@touch $@
+
+.PHONY: FORCE
+FORCE:
 
 # MathJax 2.7 as the jupyter-server-mathjax package ships it, less what TeX-AMS_CHTML does not load
 $(MATHJAX): $(STAMP) tools/copy_mathjax.py
 	@$(PY) tools/copy_mathjax.py $(REPORTS)/mathjax
 
-$(REPORTS)/results.json $(REPORTS)/index.html &: $(EXECUTED) $(HTML) $(BUILD)/runs.txt biped/reports.py
+$(REPORTS)/results.json $(REPORTS)/index.html &: $(EXECUTED) $(BUILD)/html.stamp $(BUILD)/runs.txt biped/reports.py
 	@$(PY) -m biped.reports $(REPORTS)
 
 # Every core by default (the runs are independent); `make reports JOBS=1` runs them one at a time.

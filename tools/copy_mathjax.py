@@ -11,6 +11,7 @@ The folder is made beside its target and moved into place, so a reader never see
 
 from __future__ import annotations
 
+import os
 import shutil
 import sys
 from pathlib import Path
@@ -38,6 +39,9 @@ def copy(target: Path) -> None:
     skip = {SOURCE / p for p in LEFT_OUT}
     shutil.copytree(SOURCE, staging, ignore=lambda folder, names: [n for n in names if Path(folder, n) in skip])
     (staging / "config" / "biped.js").write_text(CONFIG)
+    # copytree keeps the package's file times; make's target is MathJax.js, so it gets the copy's time
+    # (else it stays older than .venv/.installed and every `make reports` copies MathJax again)
+    os.utime(staging / "MathJax.js")
     old = target.with_name(f".{target.name}.old")
     shutil.rmtree(old, ignore_errors=True)
     if target.exists():

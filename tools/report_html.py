@@ -1,6 +1,11 @@
 """An executed notebook as the HTML report a reader sees, offline: `make reports`' HTML step.
 
     python tools/report_html.py EXECUTED.ipynb OUT.html
+    python tools/report_html.py --stale HTML_DIR [--depends FILE ...] -- EXECUTED.ipynb ...
+
+The second form (`make reports`) converts, in one process, every page ``HTML_DIR/<run>.html`` that is
+missing or older than its executed notebook or than any ``--depends`` file, and leaves the others alone:
+nbconvert's start-up (about 1.5 s) is paid once, not once a page (each page then takes 0.3-0.5 s).
 
 - Math is typeset by the MathJax copy in ``reports/mathjax/`` (tools/copy_mathjax.py), loaded by
   :data:`MATHJAX_URL`, relative to OUT.html in ``reports/html/``, so that the reports folder can be moved
@@ -20,6 +25,7 @@ The HTML is written to a temporary file beside OUT.html and moved into place.
 
 from __future__ import annotations
 
+import argparse
 import html
 import os
 import re
@@ -80,8 +86,9 @@ class ReaderView(Preprocessor):
         cells = []
         for cell in nb.cells:
             tags = cell.metadata.get("tags", [])
-            if "parameters" in tags:
-                cells.append(nbformat.v4.new_markdown_cell(parameters_table(nb, self.source_notebook, self.run)))
+            if "parameters" in tags:  # the table keeps the cell's id: the page's bytes depend on the run only
+                cells.append(nbformat.v4.new_markdown_cell(parameters_table(nb, self.source_notebook, self.run),
+                                                           id=cell.get("id", "parameters")))
                 continue
             if any(t in tags for t in HIDDEN_TAGS):
                 continue
@@ -114,7 +121,32 @@ def convert(executed: Path, out: Path, mathjax_url: str = MATHJAX_URL) -> None:
     os.replace(tmp, out)
 
 
+def stale(html_dir: Path, executed: list[Path], depends: list[Path]) -> list[tuple[Path, Path]]:
+    """(notebook, page) of every page of ``html_dir`` missing or older than its notebook or a ``depends`` file."""
+    newest_tool = max((p.stat().st_mtime_ns for p in depends), default=0)
+    pairs = []
+    for notebook in executed:
+        page = html_dir / f"{notebook.stem}.html"
+        if not page.exists() or page.stat().st_mtime_ns < max(notebook.stat().st_mtime_ns, newest_tool):
+            pairs.append((notebook, page))
+    return pairs
+
+
+def main(arguments: list[str]) -> int:
+    if "--stale" not in arguments:
+        if len(arguments) != 2:
+            sys.exit(__doc__)
+        convert(Path(arguments[0]), Path(arguments[1]))
+        return 0
+    parser = argparse.ArgumentParser(prog="tools/report_html.py", usage=__doc__.split("\n\n")[1])
+    parser.add_argument("--stale", type=Path, required=True, metavar="HTML_DIR")
+    parser.add_argument("--depends", type=Path, nargs="*", default=[], metavar="FILE")
+    parser.add_argument("executed", type=Path, nargs="*", metavar="EXECUTED.ipynb")
+    options = parser.parse_args(arguments)
+    for notebook, page in stale(options.stale, options.executed, options.depends):
+        convert(notebook, page)
+    return 0
+
+
 if __name__ == "__main__":
-    if len(sys.argv) != 3:
-        sys.exit(__doc__)
-    convert(Path(sys.argv[1]), Path(sys.argv[2]))
+    sys.exit(main(sys.argv[1:]))
