@@ -35,6 +35,7 @@ can take their damping implicitly (a stiff ankle on the light foot is unstable f
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import mujoco
 import numpy as np
@@ -156,16 +157,17 @@ class Robot:
     params: Parameters
     mu: float
 
-    @property
+    # ids looked up once per Robot (a replay asks for them several times a step)
+    @cached_property
     def body_ids(self) -> np.ndarray:
         """MuJoCo body ids of foot, shank, thigh, torso, (4,)."""
         return np.array([mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, b) for b in LINKS])
 
-    @property
+    @cached_property
     def floor_geom(self) -> int:
         return mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_GEOM, "floor")
 
-    @property
+    @cached_property
     def foot_geom(self) -> int:
         return mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_GEOM, "foot")
 

@@ -253,36 +253,44 @@ def _phase_aware_interpolation(t, values, phase, query):
     return out
 
 
-def _contact_state(robot: Robot, d: mujoco.MjData):
-    """(grf (2,), cop x, foot touching, other links touching, foot flat) of the current ``mj_forward``.
+def _flat_contacts(robot: Robot, d: mujoco.MjData) -> list[float]:
+    """Where the foot's floor contacts of the current kinematics lie along the foot, m from its centre."""
+    floor, foot = robot.floor_geom, robot.foot_geom
+    x0, y0, cos, sin = d.qpos[0], d.qpos[1], np.cos(d.qpos[2]), np.sin(d.qpos[2])
+    return [(c.pos[0] - x0) * cos + (c.pos[2] - y0) * sin for c in (d.contact[i] for i in range(d.ncon))
+            if floor in (c.geom1, c.geom2) and c.dist <= 0 and foot in (c.geom1, c.geom2)]
 
-    The foot is flat when it touches the floor near both its heel and its toe (contact points within
-    :data:`FLAT_FRACTION` of the foot's half length from each end)."""
+
+def _foot_flat(robot: Robot, along: list[float]) -> bool:
+    """The foot is flat when it touches the floor near both its heel and its toe (contact points within
+    :data:`FLAT_FRACTION` of the foot's half length from each end); ``along`` from :func:`_flat_contacts`."""
+    end = (1.0 - FLAT_FRACTION) * robot.params.l0 / 2
+    return bool(along) and min(along) <= -end and max(along) >= end
+
+
+def _contact_state(robot: Robot, d: mujoco.MjData):
+    """(grf (2,), cop x, foot touching, other links touching, foot flat) of the current ``mj_forward``
+    (flat: :func:`_foot_flat`)."""
     force6 = np.zeros(6)
     total = np.zeros(3)
-    moment_x, normal_sum, foot = 0.0, 0.0, False
-    along = []
+    moment_x, normal_sum = 0.0, 0.0
+    floor = robot.floor_geom
     for i in range(d.ncon):
         c = d.contact[i]
-        if robot.floor_geom not in (c.geom1, c.geom2) or c.dist > 0:
+        if floor not in (c.geom1, c.geom2) or c.dist > 0:
             continue
         mujoco.mj_contactForce(robot.model, d, i, force6)
         frame = c.frame.reshape(3, 3)  # rows: normal, tangent 1, tangent 2 (world)
         world = frame.T @ force6[:3]
-        if c.geom1 != robot.floor_geom:  # the force is on geom2 from geom1: point it at the robot
+        if c.geom1 != floor:  # the force is on geom2 from geom1: point it at the robot
             world = -world
         total += world
         moment_x += c.pos[0] * force6[0]
         normal_sum += force6[0]
-        if robot.foot_geom in (c.geom1, c.geom2):
-            foot = True
-            # the contact point's distance from the foot centre along the foot, m
-            along.append((c.pos[0] - d.qpos[0]) * np.cos(d.qpos[2]) + (c.pos[2] - d.qpos[1]) * np.sin(d.qpos[2]))
+    along = _flat_contacts(robot, d)
     others = non_foot_floor_contacts(robot, d)
     cop = moment_x / normal_sum if normal_sum > 0 else float(d.qpos[0])
-    end = (1.0 - FLAT_FRACTION) * robot.params.l0 / 2
-    flat = bool(along) and min(along) <= -end and max(along) >= end
-    return np.array([total[0], total[2]]), cop, foot, others, flat
+    return np.array([total[0], total[2]]), cop, bool(along), others, _foot_flat(robot, along)
 
 
 def replay(trajectory: Trajectory, *, feedback: Gains | None = None, torso_mass_factor: float = 1.0,
@@ -354,7 +362,7 @@ def replay(trajectory: Trajectory, *, feedback: Gains | None = None, torso_mass_
         mujoco.mj_forward(model, d)
         q[k] = body_state(robot, d)
         qd[k] = _body_rates(robot, d)
-        flat = _contact_state(robot, d)[4]
+        flat = _foot_flat(robot, _flat_contacts(robot, d))  # positions only: no forces needed here
         if not (np.all(np.isfinite(d.qvel)) and np.max(np.abs(d.qvel)) < DIVERGED_RATE):
             diverged = float(times[k])
             break

@@ -15,6 +15,7 @@ import ast
 import sys
 from pathlib import Path
 
+import skip_iri_format  # noqa: F401  (before nbformat: see tools/skip_iri_format.py)
 import nbformat
 
 ROOT = Path(__file__).resolve().parent.parent

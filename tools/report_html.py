@@ -32,6 +32,7 @@ import re
 import sys
 from pathlib import Path
 
+import skip_iri_format  # noqa: F401  (before nbformat: see tools/skip_iri_format.py)
 import nbformat
 from nbconvert import HTMLExporter
 from nbconvert.preprocessors import Preprocessor

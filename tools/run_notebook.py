@@ -38,6 +38,7 @@ import tempfile
 import time
 from pathlib import Path
 
+import skip_iri_format  # noqa: F401  (before nbformat: see tools/skip_iri_format.py)
 import nbformat
 import papermill
 import yaml
