@@ -56,7 +56,6 @@ import math
 from dataclasses import asdict, dataclass
 
 import numpy as np
-from scipy.optimize import brentq
 
 from .errors import SingularSystemError, UnreachableMotionError
 from .gap import GapPolynomials, aimed_landing_gap
@@ -172,7 +171,7 @@ class VerticalProfile:
     def acceleration(self, s):
         """yddot (m/s^2): the landing's a(s) of eq. (12); :meth:`derivative` of order 2, with a fast path
         for a float s (the RK4 stages call it four times a step)."""
-        if np.ndim(s):
+        if not isinstance(s, float) and np.ndim(s):  # RK4's stages pass floats: np.ndim costs more than the rest
             return self.derivative(s, 2)
         s = float(s)
         if s <= self.T1:
@@ -209,6 +208,11 @@ def com_rates(profile: VerticalProfile):
     def rates(s, z):
         a = profile.acceleration(s)
         w2 = (a + g) / z[2]
+        if isinstance(z, list):  # integrate(..., floats=True): the same operations on Python floats
+            out = [z[1], w2 * z[0], z[3], a]
+            for x, xd in zip(z[4::2], z[5::2]):
+                out += [xd, w2 * x]
+            return out
         out = np.empty_like(z)
         out[0], out[1], out[2], out[3] = z[1], w2 * z[0], z[3], a
         out[4::2], out[5::2] = z[5::2], w2 * z[4::2]
@@ -220,7 +224,7 @@ def com_rates(profile: VerticalProfile):
 def _growth(profile: VerticalProfile, y0: float, v0: float, dt: float):
     """The transfer of (x, xdot) over [0, end] by RK4 (2x2, columns the unit starts) and w after (1/s)."""
     times = landing_times(profile, profile.end, dt)
-    z = integrate(com_rates(profile), times, np.array([1.0, 0.0, y0, v0, 0.0, 1.0]))[-1]
+    z = integrate(com_rates(profile), times, np.array([1.0, 0.0, y0, v0, 0.0, 1.0]), floats=True)[-1]
     return np.array([[z[0], z[4]], [z[1], z[5]]]), math.sqrt(profile.g / z[2])
 
 
@@ -276,6 +280,8 @@ def solve_profile(x0: float, vx0: float, y0: float, v0: float, params: Parameter
     :class:`UnreachableMotionError` if no drop in (0, 0.95 y0) brings the divergent component to zero:
     the foot landed where no landing with the ZMP at the foot centre can stop the robot.
     """
+    from scipy.optimize import brentq  # here: importing scipy.optimize costs a notebook 0.5 s, most never land
+
     def miss(drop):
         return divergent_component(profile(drop), x0, vx0, y0, v0, params.dt)
 
