@@ -253,12 +253,28 @@ def _phase_aware_interpolation(t, values, phase, query):
     return out
 
 
-def _flat_contacts(robot: Robot, d: mujoco.MjData) -> list[float]:
-    """Where the foot's floor contacts of the current kinematics lie along the foot, m from its centre."""
-    floor, foot = robot.floor_geom, robot.foot_geom
+def _floor_contacts(robot: Robot, d: mujoco.MjData) -> list[tuple[int, int, int]]:
+    """(contact index, geom 1, geom 2) of each contact of the current kinematics between the floor and
+    another geom, touching (distance <= 0)."""
+    n = d.ncon
+    if n == 0:
+        return []
+    c, floor = d.contact, robot.floor_geom
+    return [(i, a, b) for i, (a, b, dist) in enumerate(zip(c.geom1[:n].tolist(), c.geom2[:n].tolist(), c.dist[:n].tolist()))
+            if floor in (a, b) and dist <= 0]
+
+
+def _flat_contacts(robot: Robot, d: mujoco.MjData, touching=None) -> list[float]:
+    """Where the foot's floor contacts of the current kinematics lie along the foot, m from its centre
+    (``touching``: :func:`_floor_contacts`, if already known)."""
+    touching = _floor_contacts(robot, d) if touching is None else touching
+    foot = robot.foot_geom
+    on_foot = [i for i, a, b in touching if foot in (a, b)]
+    if not on_foot:
+        return []
     x0, y0, cos, sin = d.qpos[0], d.qpos[1], np.cos(d.qpos[2]), np.sin(d.qpos[2])
-    return [(c.pos[0] - x0) * cos + (c.pos[2] - y0) * sin for c in (d.contact[i] for i in range(d.ncon))
-            if floor in (c.geom1, c.geom2) and c.dist <= 0 and foot in (c.geom1, c.geom2)]
+    pos = d.contact.pos
+    return [(pos[i, 0] - x0) * cos + (pos[i, 2] - y0) * sin for i in on_foot]
 
 
 def _foot_flat(robot: Robot, along: list[float]) -> bool:
@@ -270,25 +286,24 @@ def _foot_flat(robot: Robot, along: list[float]) -> bool:
 
 def _contact_state(robot: Robot, d: mujoco.MjData):
     """(grf (2,), cop x, foot touching, other links touching, foot flat) of the current ``mj_forward``
-    (flat: :func:`_foot_flat`)."""
+    (flat: :func:`_foot_flat`; other links: :func:`biped.mjcf.non_foot_floor_contacts`)."""
     force6 = np.zeros(6)
     total = np.zeros(3)
     moment_x, normal_sum = 0.0, 0.0
     floor = robot.floor_geom
-    for i in range(d.ncon):
-        c = d.contact[i]
-        if floor not in (c.geom1, c.geom2) or c.dist > 0:
-            continue
+    touching = _floor_contacts(robot, d)
+    frames, pos = d.contact.frame, d.contact.pos
+    for i, a, _ in touching:
         mujoco.mj_contactForce(robot.model, d, i, force6)
-        frame = c.frame.reshape(3, 3)  # rows: normal, tangent 1, tangent 2 (world)
+        frame = frames[i].reshape(3, 3)  # rows: normal, tangent 1, tangent 2 (world)
         world = frame.T @ force6[:3]
-        if c.geom1 != floor:  # the force is on geom2 from geom1: point it at the robot
+        if a != floor:  # the force is on geom2 from geom1: point it at the robot
             world = -world
         total += world
-        moment_x += c.pos[0] * force6[0]
+        moment_x += pos[i, 0] * force6[0]
         normal_sum += force6[0]
-    along = _flat_contacts(robot, d)
-    others = non_foot_floor_contacts(robot, d)
+    along = _flat_contacts(robot, d, touching)
+    others = non_foot_floor_contacts(robot, d) if len(touching) > len(along) else []
     cop = moment_x / normal_sum if normal_sum > 0 else float(d.qpos[0])
     return np.array([total[0], total[2]]), cop, bool(along), others, _foot_flat(robot, along)
 
