@@ -1,10 +1,13 @@
 """The engine: one jump of the reduced formulation, RK4 with error control, compiled (Numba).
 
 The reduced (joint-angle) formulation of MODEL.md: the stance state (theta, theta_d) with
-M(theta) theta_dd = c from :func:`biped.generated.scalar.stance_reduced` (eqs. 12-14) and the
+M(theta) theta_dd = c from :func:`biped.generated.compact.stance_reduced` (eqs. 12-14) and the
 projection of :func:`biped.phases.project_rates` after each step; the flight state theta with
-M(theta) theta_d = c from :func:`biped.generated.scalar.flight_reduced` (eqs. 17-21) and the gap
-polynomials of :mod:`biped.gap`. The generated functions, the profile (:mod:`biped.profiles`), the
+M(theta) theta_d = c from :func:`biped.generated.compact.flight_reduced` (eqs. 17-21) and the gap
+polynomials of :mod:`biped.gap`. ``compact`` holds the systems SymPy derives (``scalar.py``) reduced
+modulo sin^2 + cos^2 = 1, with the coefficients that depend only on the robot computed once per jump
+(``reduced_constants``); the sines and cosines of a state are computed once (:func:`_trig`) and serve
+its system, its sample and the projection. The generated functions, the profile (:mod:`biped.profiles`), the
 3 x 3 solve (:func:`biped.linear_systems.solve3`), the gap (:func:`biped.gap.coefficients`,
 :func:`biped.gap.horner`) and the outcomes (:func:`biped.summary.summarize`) are compiled here as they
 are written there; nothing of the physics is restated.
@@ -28,13 +31,14 @@ import numpy as np
 from . import gap as _gap
 from . import linear_systems, phases, profiles
 from . import summary as _summary
-from .generated import scalar
+from .generated import compact
 from .jit import jit
 from .linear_systems import MAX_CONDITION
 
-stance_reduced = jit(scalar.stance_reduced)
-flight_reduced = jit(scalar.flight_reduced)
-flight_reduced_acceleration = jit(scalar.flight_reduced_acceleration)
+reduced_constants = jit(compact.reduced_constants)
+stance_reduced = jit(compact.stance_reduced)
+flight_reduced = jit(compact.flight_reduced)
+flight_reduced_acceleration = jit(compact.flight_reduced_acceleration)
 solve3 = jit(linear_systems.solve3)
 acceleration = jit(profiles.acceleration)
 vertical_velocity = jit(profiles.vertical_velocity)
@@ -59,12 +63,17 @@ INFO = ("status", "failure_time", "condition", "dt", "integration_error", "error
 
 
 @jit
-def _fill(q, qd, qdd, k, th0, th1, th2, w0, w1, w2, a0, a1, a2, ax, ay, vx, vy, gx, gy, chain):
-    """Sample k of the body coordinates (MODEL.md order) from the angles, their rates and accelerations
-    and the ankle's position (ax, ay), velocity (vx, vy) and acceleration (gx, gy) (kinematics.py's
-    body_coordinates / velocities / accelerations, one row)."""
-    s = (math.sin(th0), math.sin(th1), math.sin(th2))
-    c = (math.cos(th0), math.cos(th1), math.cos(th2))
+def _trig(th0, th1, th2):
+    """The sines and cosines of the joint angles, computed once per state: every system and sample of
+    that state uses them."""
+    return (math.sin(th0), math.sin(th1), math.sin(th2)), (math.cos(th0), math.cos(th1), math.cos(th2))
+
+
+@jit
+def _fill(q, qd, qdd, k, th0, th1, th2, s, c, w0, w1, w2, a0, a1, a2, ax, ay, vx, vy, gx, gy, chain):
+    """Sample k of the body coordinates (MODEL.md order) from the angles (with their sines ``s`` and
+    cosines ``c``), their rates and accelerations and the ankle's position (ax, ay), velocity (vx, vy)
+    and acceleration (gx, gy) (kinematics.py's body_coordinates / velocities / accelerations, one row)."""
     w = (w0, w1, w2)
     a = (a0, a1, a2)
     q[k, 0], q[k, 1], q[k, 2] = ax, ay, 0.0
@@ -87,13 +96,26 @@ def _fill(q, qd, qdd, k, th0, th1, th2, w0, w1, w2, a0, a1, a2, ax, ay, vx, vy, 
 
 
 @jit
-def _stance_rates(th0, th1, th2, w0, w1, w2, t, Ts, g, end, c):
-    return solve3(stance_reduced((th0, th1, th2), (w0, w1, w2), acceleration(t, Ts, g, end), c))
+def _shift(q, qd, qdd, k, ax, ay, vx, vy, gx, gy):
+    """Move sample k (written with the ankle at rest at the origin) by the ankle's position (ax, ay),
+    velocity (vx, vy) and acceleration (gx, gy)."""
+    for i in range(4):
+        q[k, 3 * i] += ax
+        q[k, 3 * i + 1] += ay
+        qd[k, 3 * i] += vx
+        qd[k, 3 * i + 1] += vy
+        qdd[k, 3 * i] += gx
+        qdd[k, 3 * i + 1] += gy
 
 
 @jit
-def _flight_rates(th0, th1, th2, gx_d, gy_d, c):
-    return solve3(flight_reduced((th0, th1, th2), gx_d, gy_d, c))
+def _stance_rates(s, co, w0, w1, w2, t, Ts, g, end, k):
+    return solve3(stance_reduced(s, co, (w0, w1, w2), acceleration(t, Ts, g, end), k))
+
+
+@jit
+def _flight_rates(s, co, gx_d, gy_d, k):
+    return solve3(flight_reduced(s, co, gx_d, gy_d, k))
 
 
 @jit
@@ -116,39 +138,41 @@ def integrate(phi1, phi2, phi3, Ts, kappa_x, kappa_y, end, dt, c, chain, masses,
     hold :func:`planned_steps` + 1 samples.
     """
     g = c[12]
+    kc = reduced_constants(c)
     m = masses[0] + masses[1] + masses[2] + masses[3]
     n1, n2 = stance_steps(Ts, dt)
     ns = n1 + n2
     th0, th1, th2, w0, w1, w2 = phi1, phi2, phi3, 0.0, 0.0, 0.0
+    s, co = _trig(th0, th1, th2)
     nan = math.nan
     # -- stance -------------------------------------------------------------------------------
     for j in range(ns + 1):
         tj = stance_time(j, Ts, n1, n2)
         t[j] = tj
-        a0, a1, a2, cond = _stance_rates(th0, th1, th2, w0, w1, w2, tj, Ts, g, end, c)
+        a0, a1, a2, cond = _stance_rates(s, co, w0, w1, w2, tj, Ts, g, end, kc)
         if not cond < MAX_CONDITION:
             return SINGULAR_STANCE, tj, cond, j, j
-        _fill(q, qd, qdd, j, th0, th1, th2, w0, w1, w2, a0, a1, a2, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, chain)
+        _fill(q, qd, qdd, j, th0, th1, th2, s, co, w0, w1, w2, a0, a1, a2, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, chain)
         if j == ns:
             break
         t1 = stance_time(j + 1, Ts, n1, n2)
         h = t1 - tj
         half = 0.5 * h
-        b0, b1, b2, cond = _stance_rates(th0 + half * w0, th1 + half * w1, th2 + half * w2, w0 + half * a0,
-                                         w1 + half * a1, w2 + half * a2, tj + half, Ts, g, end, c)
-        if not cond < MAX_CONDITION:
-            return SINGULAR_STANCE, tj + half, cond, j, j + 1
         v0, v1, v2 = w0 + half * a0, w1 + half * a1, w2 + half * a2
-        d0, d1, d2, cond = _stance_rates(th0 + half * v0, th1 + half * v1, th2 + half * v2, w0 + half * b0,
-                                         w1 + half * b1, w2 + half * b2, tj + half, Ts, g, end, c)
+        sb, cb = _trig(th0 + half * w0, th1 + half * w1, th2 + half * w2)
+        b0, b1, b2, cond = _stance_rates(sb, cb, v0, v1, v2, tj + half, Ts, g, end, kc)
         if not cond < MAX_CONDITION:
             return SINGULAR_STANCE, tj + half, cond, j, j + 1
         u0, u1, u2 = w0 + half * b0, w1 + half * b1, w2 + half * b2
-        e0, e1, e2, cond = _stance_rates(th0 + h * u0, th1 + h * u1, th2 + h * u2, w0 + h * d0, w1 + h * d1,
-                                         w2 + h * d2, tj + h, Ts, g, end, c)
+        sd, cd = _trig(th0 + half * v0, th1 + half * v1, th2 + half * v2)
+        d0, d1, d2, cond = _stance_rates(sd, cd, u0, u1, u2, tj + half, Ts, g, end, kc)
+        if not cond < MAX_CONDITION:
+            return SINGULAR_STANCE, tj + half, cond, j, j + 1
+        r0, r1, r2 = w0 + h * d0, w1 + h * d1, w2 + h * d2
+        se, ce = _trig(th0 + h * u0, th1 + h * u1, th2 + h * u2)
+        e0, e1, e2, cond = _stance_rates(se, ce, r0, r1, r2, tj + h, Ts, g, end, kc)
         if not cond < MAX_CONDITION:
             return SINGULAR_STANCE, tj + h, cond, j, j + 1
-        r0, r1, r2 = w0 + h * d0, w1 + h * d1, w2 + h * d2
         sixth = h / 6.0
         th0 += sixth * (w0 + 2.0 * v0 + 2.0 * u0 + r0)
         th1 += sixth * (w1 + 2.0 * v1 + 2.0 * u1 + r1)
@@ -156,7 +180,8 @@ def integrate(phi1, phi2, phi3, Ts, kappa_x, kappa_y, end, dt, c, chain, masses,
         w0 += sixth * (a0 + 2.0 * b0 + 2.0 * d0 + e0)
         w1 += sixth * (a1 + 2.0 * b1 + 2.0 * d1 + e1)
         w2 += sixth * (a2 + 2.0 * b2 + 2.0 * d2 + e2)
-        rows = flight_reduced((th0, th1, th2), 0.0, 0.0, c)
+        s, co = _trig(th0, th1, th2)
+        rows = flight_reduced(s, co, 0.0, 0.0, kc)
         w0, w1, w2 = project_rates(w0, w1, w2, rows[3], rows[4], rows[5], rows[6], rows[7], rows[8],
                                    vertical_velocity(t1, Ts, g, end))
         if not (math.isfinite(th0 + th1 + th2) and math.isfinite(w0 + w1 + w2)):
@@ -172,12 +197,12 @@ def integrate(phi1, phi2, phi3, Ts, kappa_x, kappa_y, end, dt, c, chain, masses,
         return UNREACHABLE_STANCE, Ts, nan, k, ns + 1
     if not vy0 > 0.0:
         return NO_FLIGHT, Ts, nan, k, ns + 1
-    co = gap_coefficients(ox, oy, vx0, vy0, g, kappa_x, kappa_y)
-    Tf = co[0]
-    rx = (co[2], 2.0 * co[3], 3.0 * co[4], 4.0 * co[5])  # gap rates, ascending powers of tau
-    ry = (co[7], 2.0 * co[8], 3.0 * co[9], 4.0 * co[10], 5.0 * co[11])
-    sx = (2.0 * co[3], 6.0 * co[4], 12.0 * co[5])  # and their rates
-    sy = (2.0 * co[8], 6.0 * co[9], 12.0 * co[10], 20.0 * co[11])
+    co_gap = gap_coefficients(ox, oy, vx0, vy0, g, kappa_x, kappa_y)
+    Tf = co_gap[0]
+    rx = (co_gap[2], 2.0 * co_gap[3], 3.0 * co_gap[4], 4.0 * co_gap[5])  # gap rates, ascending powers of tau
+    ry = (co_gap[7], 2.0 * co_gap[8], 3.0 * co_gap[9], 4.0 * co_gap[10], 5.0 * co_gap[11])
+    sx = (2.0 * co_gap[3], 6.0 * co_gap[4], 12.0 * co_gap[5])  # and their rates
+    sy = (2.0 * co_gap[8], 6.0 * co_gap[9], 12.0 * co_gap[10], 20.0 * co_gap[11])
     nf = flight_steps(Tf, dt)
     if ns + nf + 1 > t.shape[0]:
         return TOO_MANY_STEPS, Ts, nan, k, ns + 1
@@ -185,35 +210,37 @@ def integrate(phi1, phi2, phi3, Ts, kappa_x, kappa_y, end, dt, c, chain, masses,
     for j in range(nf + 1):
         tau = Tf * j / nf
         gx_d, gy_d = horner(rx, tau), horner(ry, tau)
-        w0, w1, w2, cond = _flight_rates(th0, th1, th2, gx_d, gy_d, c)
+        w0, w1, w2, cond = _flight_rates(s, co, gx_d, gy_d, kc)
         if not cond < MAX_CONDITION:
             return SINGULAR_FLIGHT, Ts + tau, cond, k, ns + j
         if j > 0:  # sample 0 is the takeoff, the stance's last
-            a0, a1, a2, cond = solve3(flight_reduced_acceleration((th0, th1, th2), (w0, w1, w2),
-                                                                  horner(sx, tau), horner(sy, tau), c))
+            gx_dd, gy_dd = horner(sx, tau), horner(sy, tau)
+            a0, a1, a2, cond = solve3(flight_reduced_acceleration(s, co, (w0, w1, w2), gx_dd, gy_dd, kc))
             if not cond < MAX_CONDITION:
                 return SINGULAR_FLIGHT, Ts + tau, cond, k, ns + j
             row = ns + j
             t[row] = Ts + tau
-            _fill(q, qd, qdd, row, th0, th1, th2, w0, w1, w2, a0, a1, a2, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, chain)
+            _fill(q, qd, qdd, row, th0, th1, th2, s, co, w0, w1, w2, a0, a1, a2, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+                  chain)
             bx, by = (masses[1] * q[row, 3] + masses[2] * q[row, 6] + masses[3] * q[row, 9]) / m, \
                 (masses[1] * q[row, 4] + masses[2] * q[row, 7] + masses[3] * q[row, 10]) / m
             cx, cy, cvx, cvy = ballistic_com(tau, ox, oy, vx0, vy0, g)
-            _fill(q, qd, qdd, row, th0, th1, th2, w0, w1, w2, a0, a1, a2, cx - bx, cy - by, cvx - gx_d, cvy - gy_d,
-                  -horner(sx, tau), -g - horner(sy, tau), chain)
+            _shift(q, qd, qdd, row, cx - bx, cy - by, cvx - gx_d, cvy - gy_d, -gx_dd, -g - gy_dd)
         if j == nf:
             break
         h = Tf * (j + 1) / nf - tau
         half = 0.5 * h
         mid_x, mid_y = horner(rx, tau + half), horner(ry, tau + half)
-        b0, b1, b2, cond = _flight_rates(th0 + half * w0, th1 + half * w1, th2 + half * w2, mid_x, mid_y, c)
+        sb, cb = _trig(th0 + half * w0, th1 + half * w1, th2 + half * w2)
+        b0, b1, b2, cond = _flight_rates(sb, cb, mid_x, mid_y, kc)
         if not cond < MAX_CONDITION:
             return SINGULAR_FLIGHT, Ts + tau + half, cond, k, ns + j + 1
-        d0, d1, d2, cond = _flight_rates(th0 + half * b0, th1 + half * b1, th2 + half * b2, mid_x, mid_y, c)
+        sd, cd = _trig(th0 + half * b0, th1 + half * b1, th2 + half * b2)
+        d0, d1, d2, cond = _flight_rates(sd, cd, mid_x, mid_y, kc)
         if not cond < MAX_CONDITION:
             return SINGULAR_FLIGHT, Ts + tau + half, cond, k, ns + j + 1
-        e0, e1, e2, cond = _flight_rates(th0 + h * d0, th1 + h * d1, th2 + h * d2, horner(rx, tau + h),
-                                         horner(ry, tau + h), c)
+        se, ce = _trig(th0 + h * d0, th1 + h * d1, th2 + h * d2)
+        e0, e1, e2, cond = _flight_rates(se, ce, horner(rx, tau + h), horner(ry, tau + h), kc)
         if not cond < MAX_CONDITION:
             return SINGULAR_FLIGHT, Ts + tau + h, cond, k, ns + j + 1
         sixth = h / 6.0
@@ -222,6 +249,7 @@ def integrate(phi1, phi2, phi3, Ts, kappa_x, kappa_y, end, dt, c, chain, masses,
         th2 += sixth * (w2 + 2.0 * b2 + 2.0 * d2 + e2)
         if not math.isfinite(th0 + th1 + th2):
             return NONFINITE_FLIGHT, Ts + Tf * (j + 1) / nf, nan, k, ns + j + 1
+        s, co = _trig(th0, th1, th2)
     return OK, nan, nan, k, ns + nf + 1
 
 

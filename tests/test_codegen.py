@@ -12,3 +12,33 @@ def test_scalar_and_batched_share_one_body():
     scalar = texts["scalar.py"].split("import cos, sin", 1)[1]
     batched = texts["batched.py"].split("import cos, sin", 1)[1]
     assert scalar == batched
+
+
+def test_compact_systems_are_the_scalar_ones():
+    """The kernel's compact systems (reduced modulo sin^2 + cos^2 = 1, robot-only coefficients computed
+    once) give the same A and b as the systems printed as SymPy derives them, at random states."""
+    import math
+
+    import numpy as np
+
+    from biped.generated import compact, scalar
+    from biped.parameters import Parameters
+
+    rng = np.random.default_rng(7)
+    for _ in range(3):  # three robots: the default and two with random lengths, masses, inertias
+        c = tuple(float(v) for v in Parameters().model_constants)
+        if _:
+            c = tuple(v * rng.uniform(0.5, 2.0) for v in c[:12]) + (c[12],)
+        k = compact.reduced_constants(c)
+        for _ in range(300):
+            th, w = tuple(rng.uniform(-4, 4, 3)), tuple(rng.uniform(-20, 20, 3))
+            a, b = rng.uniform(-30, 30, 2)
+            s, co = tuple(map(math.sin, th)), tuple(map(math.cos, th))
+            pairs = ((scalar.stance_reduced(th, w, a, c), compact.stance_reduced(s, co, w, a, k)),
+                     (scalar.flight_reduced(th, a, b, c), compact.flight_reduced(s, co, a, b, k)),
+                     (scalar.flight_reduced_acceleration(th, w, a, b, c),
+                      compact.flight_reduced_acceleration(s, co, w, a, b, k)))
+            for full, short in pairs:
+                full, short = np.array(full, dtype=float), np.array(short, dtype=float)
+                scale = np.max(np.abs(full)) + 1.0
+                np.testing.assert_allclose(short, full, rtol=0, atol=1e-12 * scale)
