@@ -254,9 +254,9 @@ def integrate(phi1, phi2, phi3, Ts, kappa_x, kappa_y, end, dt, c, chain, masses,
 
 
 @jit
-def _run(phi, Ts, kappa_x, kappa_y, end, dt, c, chain, lengths, masses, inertias):
-    """:func:`integrate` into fresh arrays, then :func:`summarize`: (status, when, condition, outcomes, t, q,
-    qd, qdd, takeoff, samples)."""
+def _run(phi, Ts, kappa_x, kappa_y, end, dt, c, chain, lengths, masses, inertias, estimated_only):
+    """:func:`integrate` into fresh arrays, then :func:`summarize` (of the estimated outcomes only, if
+    ``estimated_only``): (status, when, condition, outcomes, t, q, qd, qdd, takeoff, samples)."""
     n = planned_steps(Ts, end, dt, c[12]) + 1
     t, q, qd, qdd = np.empty(n), np.empty((n, 12)), np.empty((n, 12)), np.empty((n, 12))
     status, when, cond, takeoff, samples = integrate(phi[0], phi[1], phi[2], Ts, kappa_x, kappa_y, end, dt, c,
@@ -264,8 +264,17 @@ def _run(phi, Ts, kappa_x, kappa_y, end, dt, c, chain, lengths, masses, inertias
     outcomes = np.full(len(_summary.OUTCOMES), np.nan)
     if status == OK:
         outcomes = summarize(t[:samples], q[:samples], qd[:samples], qdd[:samples], takeoff, lengths, masses,
-                             inertias, c[12])
+                             inertias, c[12], estimated_only)
     return status, when, cond, outcomes, t[:samples], q[:samples], qd[:samples], qdd[:samples], takeoff, samples
+
+
+@jit
+def _completed(run, lengths, masses, inertias, g):
+    """A run of :func:`_run` with ``estimated_only`` that becomes the result: every outcome."""
+    if run[0] != OK:
+        return run
+    outcomes = summarize(run[4], run[5], run[6], run[7], run[8], lengths, masses, inertias, g, False)
+    return run[0], run[1], run[2], outcomes, run[4], run[5], run[6], run[7], run[8], run[9]
 
 
 @jit
@@ -288,7 +297,7 @@ def solve(phi, Ts, kappa_x, kappa_y, end, dt, tol, c, chain, lengths, masses, in
         info[0], info[1], info[3] = TOO_MANY_STEPS, 0.0, dt
         empty = np.empty((0, 12))
         return info, np.full(len(_summary.OUTCOMES), np.nan), error, np.empty(0), empty, empty.copy(), empty.copy()
-    coarse = _run(phi, Ts, kappa_x, kappa_y, end, dt, c, chain, lengths, masses, inertias)
+    coarse = _run(phi, Ts, kappa_x, kappa_y, end, dt, c, chain, lengths, masses, inertias, False)
     done = steps
     h = dt
     worst, where, when = math.inf, -1, math.nan
@@ -298,10 +307,11 @@ def solve(phi, Ts, kappa_x, kappa_y, end, dt, tol, c, chain, lengths, masses, in
         fine_steps = planned_steps(Ts, end, 0.5 * h, g)
         if done + fine_steps > phases.MAX_STEPS:
             break
-        fine = _run(phi, Ts, kappa_x, kappa_y, end, 0.5 * h, c, chain, lengths, masses, inertias)
+        # the finer run is compared on the estimated outcomes; it has the rest only if it becomes the result
+        fine = _run(phi, Ts, kappa_x, kappa_y, end, 0.5 * h, c, chain, lengths, masses, inertias, True)
         done += fine_steps
         if fine[0] != OK:  # the finer steps see a failure the coarse ones stepped over
-            coarse = fine
+            coarse = fine  # (failed: no outcomes)
             h *= 0.5
             break
         worst, where, takeoff_bad = step_doubling(coarse[3], fine[3], estimated, tol, error)
@@ -309,7 +319,7 @@ def solve(phi, Ts, kappa_x, kappa_y, end, dt, tol, c, chain, lengths, masses, in
             info[0] = OK
             break
         when = Ts if takeoff_bad else Ts + coarse[3][11]
-        coarse = fine
+        coarse = _completed(fine, lengths, masses, inertias, g)
         h *= 0.5
         if out_of_reach(worst, tol, phases.REFINEMENTS - level):
             break

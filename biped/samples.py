@@ -100,14 +100,17 @@ def point_heights(q, qd, qdd, lengths):
     centre -/+ (l_i/2) u_i)."""
     n = q.shape[0]
     y, yd, ydd = np.empty((n, 6)), np.empty((n, 6)), np.empty((n, 6))
+    ends = ((0, lengths[0] / 2), (0, -lengths[0] / 2), (1, -lengths[1] / 2), (1, lengths[1] / 2),
+            (2, lengths[2] / 2), (3, lengths[3] / 2))
     for k in range(n):
-        for j, (link, r) in enumerate(((0, lengths[0] / 2), (0, -lengths[0] / 2), (1, -lengths[1] / 2),
-                                       (1, lengths[1] / 2), (2, lengths[2] / 2), (3, lengths[3] / 2))):
-            phi, w, a = q[k, 3 * link + 2], qd[k, 3 * link + 2], qdd[k, 3 * link + 2]
-            s, c = math.sin(phi), math.cos(phi)
-            y[k, j] = q[k, 3 * link + 1] + r * s
-            yd[k, j] = qd[k, 3 * link + 1] + r * c * w
-            ydd[k, j] = qdd[k, 3 * link + 1] + r * (c * a - s * w * w)
+        s = (math.sin(q[k, 2]), math.sin(q[k, 5]), math.sin(q[k, 8]), math.sin(q[k, 11]))  # once per link
+        c = (math.cos(q[k, 2]), math.cos(q[k, 5]), math.cos(q[k, 8]), math.cos(q[k, 11]))
+        for j in range(6):
+            link, r = ends[j]
+            w, a = qd[k, 3 * link + 2], qdd[k, 3 * link + 2]
+            y[k, j] = q[k, 3 * link + 1] + r * s[link]
+            yd[k, j] = qd[k, 3 * link + 1] + r * c[link] * w
+            ydd[k, j] = qdd[k, 3 * link + 1] + r * (c[link] * a - s[link] * w * w)
     return y, yd, ydd
 
 

@@ -160,8 +160,9 @@ def parabola_max(t, f, start, stop):
 
 
 @jit
-def summarize(t, q, qd, qdd, takeoff, lengths, masses, inertias, g):
-    """Every outcome of :data:`OUTCOMES` of one jump, an array in that order.
+def summarize(t, q, qd, qdd, takeoff, lengths, masses, inertias, g, estimated_only=False):
+    """Every outcome of :data:`OUTCOMES` of one jump, an array in that order (with ``estimated_only``
+    those of :data:`ESTIMATED` only, the rest NaN: what the error control compares at dt/2).
 
     Parameters
     ----------
@@ -175,6 +176,8 @@ def summarize(t, q, qd, qdd, takeoff, lengths, masses, inertias, g):
         l0..l3 (m), m0..m3 (kg), I0..I3 (kg m^2).
     g : float
         m/s^2.
+    estimated_only : bool
+        Leave out the outcomes of :data:`NOT_ESTIMATED` (NaN).
     """
     n = q.shape[0]
     m = masses[0] + masses[1] + masses[2] + masses[3]
@@ -189,21 +192,22 @@ def summarize(t, q, qd, qdd, takeoff, lengths, masses, inertias, g):
     com_dd = samples.centre_of_mass(qdd, masses)
     out[13] = smooth_max(t, q[:, 1].copy(), qd[:, 1].copy(), qdd[:, 1].copy(), k)
     out[14] = smooth_max(t, com[:, 1].copy(), com_d[:, 1].copy(), com_dd[:, 1].copy(), k)
-    stance = np.zeros(n, dtype=np.bool_)
-    stance[: k + 1] = True
-    out[15] = np.max(np.abs(samples.constraint_residuals(q, lengths, stance)))
-    out[16] = np.max(np.abs(samples.angular_momentum(q, qd, masses, inertias)))
     force = samples.ground_reaction_force(qdd[: k + 1], masses, g)
-    moment = samples.zmp_moment(q[: k + 1], qdd[: k + 1], masses, inertias, g)
-    zmp, friction = 0.0, np.full(k + 1, -np.inf)
-    for j in range(k + 1):
-        if force[j, 1] > LOADED_FRACTION * m * g:
-            zmp = max(zmp, abs(moment[j] / force[j, 1]))
-            friction[j] = abs(force[j, 0]) / force[j, 1]
-    out[17] = zmp
+    if not estimated_only:
+        stance = np.zeros(n, dtype=np.bool_)
+        stance[: k + 1] = True
+        out[15] = np.max(np.abs(samples.constraint_residuals(q, lengths, stance)))
+        out[16] = np.max(np.abs(samples.angular_momentum(q, qd, masses, inertias)))
+        moment = samples.zmp_moment(q[: k + 1], qdd[: k + 1], masses, inertias, g)
+        zmp, friction = 0.0, np.full(k + 1, -np.inf)
+        for j in range(k + 1):
+            if force[j, 1] > LOADED_FRACTION * m * g:
+                zmp = max(zmp, abs(moment[j] / force[j, 1]))
+                friction[j] = abs(force[j, 0]) / force[j, 1]
+        out[17] = zmp
+        out[20] = parabola_max(t, friction, 0, k + 1)
     out[18] = force[k, 1]
     out[19] = np.min(force[:, 1])
-    out[20] = parabola_max(t, friction, 0, k + 1)
     heights, rates, second = samples.point_heights(q, qd, qdd, lengths)
     lowest = np.inf
     for j in range(heights.shape[1]):

@@ -87,3 +87,24 @@ def test_tol_is_validated():
 def test_not_estimated_are_named_outcomes():
     assert set(NOT_ESTIMATED) < set(OUTCOMES)
     assert len(ESTIMATED) == len(OUTCOMES) - len(NOT_ESTIMATED)
+
+
+def test_the_finer_run_is_summarised_on_the_estimated_outcomes_only():
+    """summarize(estimated_only=True), what the error control computes at dt/2, gives every estimated
+    outcome exactly as the full summary does and leaves the others NaN."""
+    import numpy as np
+
+    from biped import summary
+    from biped.jump import simulate
+    from biped.parameters import Parameters
+
+    r = simulate(Parameters())
+    p = r.params
+    arrays = (r.t, np.ascontiguousarray(r.q), np.ascontiguousarray(r.qd), np.ascontiguousarray(r.qdd))
+    constants = (np.asarray(p.lengths, dtype=float), np.asarray(p.masses, dtype=float),
+                 np.asarray(p.inertias, dtype=float), p.g)
+    full = summary.summarize(*arrays, r.takeoff_index, *constants)
+    short = summary.summarize(*arrays, r.takeoff_index, *constants, True)
+    np.testing.assert_array_equal(short[summary.ESTIMATED], full[summary.ESTIMATED])
+    left_out = [summary.OUTCOMES.index(name) for name in summary.NOT_ESTIMATED if name != "takeoff_t"]
+    assert np.isnan(short[left_out]).all() and np.isfinite(full[left_out]).all()
