@@ -17,8 +17,9 @@ fixed seed). Measured:
   the stance split at the profile's corner, without the projection (solve_ivp has no place for it).
   Their tolerance "matching the engine's accuracy": the loosest rtol = atol in 1e-4, 1e-5, ... whose error
   against the engine at dt/16 on the first ``--calibration`` jumps is at most the engine's own;
-- the work per RK4 step, counted in the generated source (flops and sin/cos calls), and what a scalar C
-  loop would take for it, against the kernel's measured time.
+- the work per RK4 step, counted in the generated source (flops; sincos calls, three per RK4 stage), and
+  what a scalar C loop would take for it at the cost of a flop and of libm's sin/cos measured in this
+  run (compiled loops, best of 5), against the kernel's measured time.
 
 Writes ``reports/bench.json`` and prints a table.
 """
@@ -80,6 +81,7 @@ def solve_ivp_jump(params: Parameters, method: str, tol: float) -> tuple[dict, i
     from scipy.integrate import solve_ivp
 
     c = tuple(float(v) for v in params.model_constants)
+    k = kernel.reduced_constants(c)
     g, Ts, end = params.g, params.Ts, END_VALUE[params.profile]
     _, _, chain, _, masses, _, _ = kernel_constants(params)
     calls = 0
@@ -87,7 +89,8 @@ def solve_ivp_jump(params: Parameters, method: str, tol: float) -> tuple[dict, i
     def stance(t, x):
         nonlocal calls
         calls += 1
-        a0, a1, a2, cond = kernel._stance_rates(x[0], x[1], x[2], x[3], x[4], x[5], t, Ts, g, end, c)
+        s, co = kernel._trig(x[0], x[1], x[2])
+        a0, a1, a2, cond = kernel._stance_rates(s, co, x[3], x[4], x[5], t, Ts, g, end, k)
         if not cond < kernel.MAX_CONDITION:
             raise JumpError("singular stance", "stance", t)
         return [x[3], x[4], x[5], a0, a1, a2]
@@ -99,7 +102,9 @@ def solve_ivp_jump(params: Parameters, method: str, tol: float) -> tuple[dict, i
             raise JumpError(solution.message, "stance", a)
         x = solution.y[:, -1]
     q, qd, qdd = np.zeros((1, 12)), np.zeros((1, 12)), np.zeros((1, 12))
-    kernel._fill(q, qd, qdd, 0, *x, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, chain)
+    s, co = kernel._trig(x[0], x[1], x[2])
+    kernel._fill(q, qd, qdd, 0, x[0], x[1], x[2], s, co, x[3], x[4], x[5], 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+                 0.0, chain)
     m = masses.sum()
     ox, oy = q[0, [0, 3, 6, 9]] @ masses / m, q[0, [1, 4, 7, 10]] @ masses / m
     vx, vy = qd[0, [0, 3, 6, 9]] @ masses / m, qd[0, [1, 4, 7, 10]] @ masses / m
@@ -110,7 +115,8 @@ def solve_ivp_jump(params: Parameters, method: str, tol: float) -> tuple[dict, i
     def flight(tau, th):
         nonlocal calls
         calls += 1
-        w0, w1, w2, cond = kernel._flight_rates(th[0], th[1], th[2], kernel.horner(rx, tau), kernel.horner(ry, tau), c)
+        s, co = kernel._trig(th[0], th[1], th[2])
+        w0, w1, w2, cond = kernel._flight_rates(s, co, kernel.horner(rx, tau), kernel.horner(ry, tau), k)
         if not cond < kernel.MAX_CONDITION:
             raise JumpError("singular flight", "flight", tau)
         return [w0, w1, w2]
@@ -118,7 +124,8 @@ def solve_ivp_jump(params: Parameters, method: str, tol: float) -> tuple[dict, i
     solution = solve_ivp(flight, (0.0, Tf), x[:3], method=method, rtol=tol, atol=tol)
     if solution.status != 0:
         raise JumpError(solution.message, "flight", Ts)
-    kernel._fill(q, qd, qdd, 0, *solution.y[:, -1], *[0.0] * 12, chain)
+    th = solution.y[:, -1]
+    kernel._fill(q, qd, qdd, 0, th[0], th[1], th[2], *kernel._trig(th[0], th[1], th[2]), *[0.0] * 12, chain)
     landing_offset = q[0, [0, 3, 6, 9]] @ masses / m
     return {"takeoff_com_x": ox, "takeoff_com_y": oy, "takeoff_com_velocity_x": vx, "takeoff_com_velocity_y": vy,
             "flight_time": Tf, "foot_horizontal_distance": ox + vx * Tf - landing_offset}, calls
@@ -152,10 +159,11 @@ def largest_difference(a: dict, b: dict, names=ACCURACY) -> float:
 
 # -- work per step ----------------------------------------------------------------------------------
 def count_work(function_name: str) -> dict:
-    """Flops (+ - * /, a power counted as its multiplications) and sin/cos calls in a generated function."""
-    tree = ast.parse((ROOT / "biped" / "generated" / "scalar.py").read_text())
+    """Flops (+ - * /, a power counted as its multiplications) in a generated function of the kernel's
+    ``compact.py`` (its sines and cosines are arguments: the kernel computes them once per state)."""
+    tree = ast.parse((ROOT / "biped" / "generated" / "compact.py").read_text())
     node = next(n for n in tree.body if isinstance(n, ast.FunctionDef) and n.name == function_name)
-    flops = trig = 0
+    flops = 0
     for sub in ast.walk(node):
         if isinstance(sub, ast.BinOp):
             if isinstance(sub.op, ast.Pow) and isinstance(sub.right, ast.Constant):
@@ -164,24 +172,56 @@ def count_work(function_name: str) -> dict:
                 flops += 1
         elif isinstance(sub, ast.UnaryOp) and isinstance(sub.op, ast.USub):
             flops += 1
-        elif isinstance(sub, ast.Call) and getattr(sub.func, "id", "") in ("sin", "cos"):
-            trig += 1
-    return {"flops": flops, "sin_cos": trig}
+    return {"flops": flops, "sincos": 0}
 
 
 def work_per_jump(steps_stance: int, steps_flight: int) -> dict:
-    """Flops and sin/cos of one jump at one dt, from the generated source and the kernel's structure."""
+    """Flops and sincos calls (a sine and a cosine of one angle) of one jump at one dt, from the generated
+    source and the kernel's structure (biped/kernel.py's integrate; the outcomes' summary not counted)."""
     stance, flight = count_work("stance_reduced"), count_work("flight_reduced")
     accel = count_work("flight_reduced_acceleration")
-    solve3 = {"flops": 70, "sin_cos": 0}  # row scaling, adjugate, determinant, condition, 3 solutions
-    project = {"flops": 33 + flight["flops"], "sin_cos": flight["sin_cos"]}  # the rows of flight_reduced + 33
-    fill = {"flops": 60, "sin_cos": 6}  # body coordinates of one sample
-    per = lambda *parts: {k: sum(p[k] for p in parts) for k in ("flops", "sin_cos")}  # noqa: E731
-    stance_step = per(*[stance, solve3] * 4, project, fill, {"flops": 40, "sin_cos": 0})  # + RK4 updates
-    flight_step = per(*[flight, solve3] * 4, accel, solve3, fill, fill, {"flops": 60, "sin_cos": 0})
+    solve3 = {"flops": 70, "sincos": 0}  # row scaling, adjugate, determinant, condition, 3 solutions
+    state = {"flops": 6, "sincos": 3}  # a stage's state (3 angles) and their sines and cosines
+    project = {"flops": 33 + flight["flops"], "sincos": 0}  # the rows of flight_reduced + 33
+    fill = {"flops": 60, "sincos": 0}  # body coordinates of one sample (the state's sines and cosines)
+    per = lambda *parts: {k: sum(p[k] for p in parts) for k in ("flops", "sincos")}  # noqa: E731
+    stance_step = per(*[stance, solve3, state] * 4, project, fill, {"flops": 40, "sincos": 0})  # + RK4 updates
+    flight_step = per(*[flight, solve3, state] * 4, accel, solve3, fill, {"flops": 90, "sincos": 0})
     total = {k: steps_stance * stance_step[k] + steps_flight * flight_step[k] for k in stance_step}
     return {"stance_step": stance_step, "flight_step": flight_step, "jump": total,
             "generated": {"stance_reduced": stance, "flight_reduced": flight, "flight_reduced_acceleration": accel}}
+
+
+@numba.njit(cache=False)
+def _sincos_loop(n, x):
+    total = 0.0
+    for i in range(n):  # three independent angles per iteration, as the kernel's stages have
+        a, b, c = x + 1e-3 * i, x - 2e-3 * i, 0.5 * x + 1e-3 * i
+        total += math.sin(a) + math.cos(a) + math.sin(b) + math.cos(b) + math.sin(c) + math.cos(c)
+    return total
+
+
+@numba.njit(cache=False)
+def _flop_loop(n, x):
+    a, b, c, d = x, 2.0 * x, 3.0 * x, 4.0 * x
+    for _ in range(n):  # four independent multiply-add chains (a scalar core's instruction-level parallelism)
+        a, b, c, d = a * 0.999 + 1e-3, b * 0.999 + 1e-3, c * 0.999 + 1e-3, d * 0.999 + 1e-3
+    return a + b + c + d
+
+
+def unit_costs() -> dict:
+    """Measured here: seconds per sincos call (libm's, three independent angles at a time) and per flop
+    (scalar, four independent chains), each the best of 5 process-time runs."""
+    _sincos_loop(10, 0.1), _flop_loop(10, 0.1)
+    best = {"sincos": math.inf, "flop": math.inf}
+    for _ in range(5):
+        start = time.process_time()
+        _sincos_loop(2_000_000, 0.1)
+        best["sincos"] = min(best["sincos"], (time.process_time() - start) / 6e6)
+        start = time.process_time()
+        _flop_loop(10_000_000, 0.1)
+        best["flop"] = min(best["flop"], (time.process_time() - start) / 8e7)
+    return best
 
 
 def main(argv=None) -> int:
@@ -268,10 +308,11 @@ def main(argv=None) -> int:
     steps_flight = len(one.t) - 1 - steps_stance
     work = work_per_jump(steps_stance, steps_flight)
     doubling = 3  # the jump at dt and at dt/2
-    flops, trig = doubling * work["jump"]["flops"], doubling * work["jump"]["sin_cos"]
-    # a scalar C loop: ~1 flop per ns (dependent chains, no SIMD) and ~15 ns per sin or cos (libm)
-    c_estimate = flops * 1e-9 + trig * 15e-9
-    report["work"] = {**work, "with_error_control": {"flops": flops, "sin_cos": trig},
+    flops, trig = doubling * work["jump"]["flops"], doubling * work["jump"]["sincos"]
+    unit = unit_costs()  # a scalar C loop doing this work: libm's sincos and scalar flops as measured here
+    c_estimate = flops * unit["flop"] + trig * 2 * unit["sincos"]
+    report["work"] = {**work, "with_error_control": {"flops": flops, "sincos": trig},
+                      "seconds_per_sin_or_cos": unit["sincos"], "seconds_per_flop": unit["flop"],
                       "scalar_c_estimate_seconds": c_estimate,
                       "kernel_seconds_per_jump_1_thread": methods["kernel, batch, 1 thread"]["seconds"] / args.jumps}
     base = methods["body formulation (Python), one jump"]["jumps_per_second"]
@@ -290,7 +331,8 @@ def main(argv=None) -> int:
     print(f"first call: {cold:.1f} s compiling (empty cache), {warm:.2f} s with the cache filled")
     print(f"engine error vs dt/16 (takeoff/landing outcomes): {report['engine_error_to_dt_over_16']:.1e}; solve_ivp "
           "tolerances: " + ", ".join(f"{m} {methods[f'solve_ivp {m}']['tol']:g}" for m in ("RK45", "DOP853")))
-    print(f"work per jump with error control: {flops:.3g} flops, {trig:.3g} sin/cos; scalar C estimate "
+    print(f"work per jump with error control: {flops:.3g} flops, {trig:.3g} sincos (measured: "
+          f"{unit['flop'] * 1e9:.2f} ns a flop, {unit['sincos'] * 1e9:.1f} ns a sin or cos); scalar C estimate "
           f"{c_estimate * 1e3:.3f} ms, kernel {report['work']['kernel_seconds_per_jump_1_thread'] * 1e3:.3f} ms")
     print(f"peak resident memory {report['peak_resident_memory_mb']:.0f} MB; wrote {args.output}")
     return 0
