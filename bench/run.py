@@ -314,7 +314,7 @@ def main(argv=None) -> int:
     report["work"] = {**work, "with_error_control": {"flops": flops, "sincos": trig},
                       "seconds_per_sin_or_cos": unit["sincos"], "seconds_per_flop": unit["flop"],
                       "scalar_c_estimate_seconds": c_estimate,
-                      "kernel_seconds_per_jump_1_thread": methods["kernel, batch, 1 thread"]["seconds"] / args.jumps}
+                      "kernel_seconds_same_jump": one_jump}  # the counted jump is the one-jump row's
     base = methods["body formulation (Python), one jump"]["jumps_per_second"]
     for entry in methods.values():
         entry["speedup_vs_body"] = entry["jumps_per_second"] / base
@@ -333,7 +333,7 @@ def main(argv=None) -> int:
           "tolerances: " + ", ".join(f"{m} {methods[f'solve_ivp {m}']['tol']:g}" for m in ("RK45", "DOP853")))
     print(f"work per jump with error control: {flops:.3g} flops, {trig:.3g} sincos (measured: "
           f"{unit['flop'] * 1e9:.2f} ns a flop, {unit['sincos'] * 1e9:.1f} ns a sin or cos); scalar C estimate "
-          f"{c_estimate * 1e3:.3f} ms, kernel {report['work']['kernel_seconds_per_jump_1_thread'] * 1e3:.3f} ms")
+          f"{c_estimate * 1e3:.3f} ms (RK4 steps only), kernel {one_jump * 1e3:.3f} ms (all of simulate)")
     print(f"peak resident memory {report['peak_resident_memory_mb']:.0f} MB; wrote {args.output}")
     return 0
 
