@@ -21,12 +21,19 @@ from pathlib import Path
 _PACKAGE = Path(__file__).resolve().parent
 
 
-def _cache_dir() -> str:
+def source_digest() -> str:
+    """SHA-256 (hex) of every source file of the ``biped`` package, each by its path in the package and its
+    bytes: equal for two checkouts only if their code is the same. It names the cache directory here and
+    is what :func:`biped.sweep.check_workers` compares across a cluster's workers."""
     digest = hashlib.sha256()
     for path in sorted(_PACKAGE.rglob("*.py")):
         digest.update(path.relative_to(_PACKAGE).as_posix().encode() + b"\0" + path.read_bytes())
+    return digest.hexdigest()
+
+
+def _cache_dir() -> str:
     root = Path(os.environ.get("BIPED_NUMBA_CACHE", Path.home() / ".cache" / "biped-numba"))
-    return str(root / digest.hexdigest()[:16])
+    return str(root / source_digest()[:16])
 
 
 os.environ.setdefault("NUMBA_CACHE_DIR", _cache_dir())

@@ -93,7 +93,7 @@ def _simulate_body(params: Parameters) -> Trajectory:
     """The body formulation with :func:`biped.kernel.solve`'s error control, in Python."""
     info = np.full(len(kernel.INFO), np.nan)
     error = np.full(len(OUTCOMES), np.nan)
-    if 3 * kernel.planned_steps(params.Ts, end_value(params.profile), params.dt, params.g) > phases.MAX_STEPS:
+    if phases.over_step_bound(kernel.planned_steps(params.Ts, end_value(params.profile), params.dt, params.g)):
         info[0] = kernel.TOO_MANY_STEPS
         raise_failure(info, params, "body")
     dt = params.dt

@@ -19,6 +19,13 @@ FAILURES = ("singular-stance", "non-finite-stance", "no-flight", "singular-fligh
 #: ``too-many-steps`` before any step is taken: at 1e6 steps one jump takes about a second.
 MAX_STEPS = 1_000_000
 
+
+def over_step_bound(steps):
+    """Whether a jump of ``steps`` RK4 steps at dt (``biped.kernel.planned_steps``) is beyond
+    :data:`MAX_STEPS`: its first pass, at dt and at dt/2, alone takes 3 x ``steps``. Such a jump fails as
+    ``too-many-steps`` before any step; a sweep whose longest jump is one is refused before any work."""
+    return 3 * steps > MAX_STEPS
+
 #: Largest residual of the joint constraints (eqs. 1-9) a jump may have, m (MODEL.md: 1e-9 at every step).
 RESIDUAL_TOLERANCE = 1e-9
 

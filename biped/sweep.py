@@ -14,7 +14,8 @@ time, in this process, on a Dask ``LocalCluster`` (``--scheduler local``) or on 
 - the check flags of :func:`biped.checks.evaluate` (``ok``, ``friction_ok``, ...; False where failed);
 - ``integration_error`` (the step-doubling estimate of :mod:`biped.jump`) and ``dt_used`` (s);
 - ``failure`` (the cause, ``""`` for a success) and ``failure_time`` (s, NaN for a success);
-- ``meta``: one JSON string with the seed, the first sample, the ranges and every shared parameter.
+- ``meta``: one JSON string with the seed, the first sample, the ranges, every shared parameter and the
+  code that simulated them (``code``: :func:`code_identity`).
 
 Each chunk draws its own samples (:func:`sample` with ``start``), so a Dask task receives a few numbers,
 not arrays, and the file is the same, byte for byte, for any chunk size, number of workers or cluster.
@@ -22,17 +23,18 @@ The same seed gives the same file; ``--start K --samples N`` gives rows K to K +
 so a sweep too large for one machine's memory runs as parts whose files concatenate to the whole.
 
 Before any jump is simulated the sweep checks its options, the output path (:func:`check_output`), the
-steps per jump (:func:`steps_per_jump`) and the memory it needs (:func:`memory_needed`); a failed check
-is exit status 2 and one line. While it runs it prints a progress line on stderr every
-:data:`PROGRESS_PERCENT` percent of the jumps. SIGINT (Ctrl-C) or SIGTERM cancels the chunks, closes a
-local cluster, writes nothing and exits 128 + the signal number with one line. A final write that fails
-(a full disk) leaves the results in a fallback file whose name is printed (:func:`write_output`).
+steps of its longest jump against the single jump's bound (:func:`longest_jump_steps`,
+:data:`biped.phases.MAX_STEPS`) and the memory it needs (:func:`memory_needed`); a failed check is exit
+status 2 and one line. While it runs it prints a progress line on stderr every :data:`PROGRESS_PERCENT`
+percent of the jumps. SIGINT (Ctrl-C), SIGTERM or SIGHUP cancels the chunks, closes a local cluster,
+writes nothing and exits 128 + the signal number with one line (:class:`biped.outputs.SignalHold`; one
+during the final write waits for the whole file). A final write that fails (a full disk) leaves the
+results in a fallback file whose name is printed (:func:`write_output`).
 """
 
 from __future__ import annotations
 
 import argparse
-import contextlib
 import json
 import math
 import os
@@ -40,16 +42,17 @@ import re
 import signal
 import sys
 import tempfile
-import threading
 import time
 from pathlib import Path
 
 import numpy as np
 
+from . import phases
 from .errors import shorten
-from .outputs import OutputError, shown_path
+from .outputs import Interrupted, OutputError, SignalHold, shown_path
 from .outputs import check_output as check_output_folder
 from .parameters import PROFILES, Parameters
+from .profiles import end_value
 
 #: Sampled parameters, in the order their random numbers are drawn.
 SAMPLED = ("phi1", "phi2", "phi3", "Ts", "kappa_y", "kappa_x")
@@ -70,17 +73,20 @@ DEFAULT_RANGES = {
     "kappa_x": (1.0, 1.0),
 }
 
-#: Most RK4 steps one jump may take, stance and flight (:func:`steps_per_jump`); the default sweep's
-#: jumps take about 1,000. A range of Ts that needs more is refused before any work: at 1e5 steps a
-#: chunk already runs some 100 times longer than a default one.
-MAX_STEPS_PER_JUMP = 100_000
-
 #: Working memory of :func:`biped.batch.simulate_batch` per configuration of a chunk, results
 #: included, bytes. Measured on this branch's NumPy engine: tracemalloc's peak over one call on chunks
 #: of 1,000 and 4,000 default-range configurations, 2,106 and 2,080 B; a fresh process's peak resident
 #: size grows by 2,030 B a configuration over a chunk of 4,000 (``tests/test_sweep.py`` checks the
 #: constant against the resident size, so that it holds for a compiled engine too).
 CHUNK_BYTES_PER_JUMP = 2_600
+
+#: Bytes a running jump holds per RK4 step of the passes it keeps at once (per thread of a chunk: the
+#: samples of the jump at dt and at dt/2, 37 floats a step, and its outcomes' temporaries). Measured with
+#: ``/proc/self/status`` (VmHWM after ``clear_refs``) in a process of one Numba thread, over one jump of
+#: configuration 1 with Ts = 0.2 s: 1,229 to 1,255 B per planned step at dt (dt = 1e-5 and 3.1e-6 s, 98,001
+#: and 316,131 steps, accepted at dt: two passes hold 3 x those steps), and 387 B per step held by a jump
+#: refined to dt/4; so 418 B at most, rounded up (``tests/test_sweep.py`` checks it).
+STEP_BYTES = 500
 
 #: A progress line on stderr each time this many more percent of the jumps are done.
 PROGRESS_PERCENT = 5
@@ -120,27 +126,30 @@ def sample(n: int, seed: int, ranges: dict | None = None, profile: str = "paper"
     return values
 
 
-def steps_per_jump(Ts: float, dt: float, profile: str = "paper") -> int:
-    """RK4 steps of one jump of stance time ``Ts`` (s) at largest step ``dt`` (s): stance and flight.
+def longest_jump_steps(ranges: dict, profile: str, dt: float, g: float = Parameters.g) -> int:
+    """RK4 steps at ``dt`` (s) of the longest jump of the sweep: :func:`biped.kernel.planned_steps`, the
+    count the kernel sizes a jump's arrays by and bounds (:func:`biped.phases.over_step_bound`), at the
+    largest Ts of ``ranges`` (both phases grow with Ts), for each profile the sweep draws.
 
-    The stance steps of :func:`biped.profiles.stance_times` and the flight steps of
-    :func:`biped.flight.flight_times` over the planned flight time Tf = 2 ydot_cm(Ts) / g (the
-    integral of eq. (12), :func:`biped.profiles.com_vertical_velocity`; the stance ends on it).
-    Raises ``ValueError`` (from :class:`Parameters`) where the stance alone is too long.
+    ``ValueError`` naming ``--Ts/--dt`` where :class:`Parameters` refuses that Ts or dt (Ts above 10 s, a
+    stance of more than ``parameters.MAX_STANCE_STEPS`` steps), as for a single jump.
     """
-    from .flight import flight_times
-    from .profiles import com_vertical_velocity, stance_times
+    Ts = ranges["Ts"][1]
+    profiles = PROFILES if profile == "mixed" else (profile,)
+    try:
+        for name in profiles:
+            Parameters(Ts=Ts, dt=dt, profile=name, g=g)
+    except ValueError as error:
+        raise ValueError(f"--Ts/--dt: HI = {Ts} s at dt = {dt} s: {error}") from None
+    from .kernel import planned_steps  # compiled (loaded from Numba's cache after the first time)
 
-    params = Parameters(Ts=Ts, dt=dt, profile=profile)  # bounds the stance steps first
-    Tf = 2.0 * com_vertical_velocity(Ts, Ts, params.g, profile) / params.g
-    if Tf / dt > 10 * MAX_STEPS_PER_JUMP:  # far beyond: do not build the grid to count it
-        return math.ceil(Tf / dt)
-    return len(stance_times(Ts, dt)) - 1 + len(flight_times(Tf, dt)) - 1
+    return max(planned_steps(Ts, end_value(name), dt, g) for name in profiles)
 
 
 def check_options(samples, seed, ranges: dict, profile: str, dt: float, chunk_size: int,
-                  start: int = 0) -> None:
-    """Raise ``ValueError`` naming the option (``--Ts`` ...) for a value the sweep cannot use."""
+                  start: int = 0, g: float = Parameters.g) -> int:
+    """Raise ``ValueError`` naming the option (``--Ts`` ...) for a value the sweep cannot use; returns
+    :func:`longest_jump_steps`."""
     if not samples >= 1:
         raise ValueError(f"--samples: {samples} must be at least 1")
     if not 0 <= seed < 2**63:
@@ -163,14 +172,12 @@ def check_options(samples, seed, ranges: dict, profile: str, dt: float, chunk_si
             raise ValueError(f"{option}: LO = {lo} is above HI = {hi}")
         if name == "Ts" and not lo >= dt:
             raise ValueError(f"{option}: LO = {lo} s must be at least dt = {dt} s")
-    Ts_hi = ranges["Ts"][1]
-    try:
-        steps = max(steps_per_jump(Ts_hi, dt, p) for p in (PROFILES if profile == "mixed" else (profile,)))
-    except ValueError as error:
-        raise ValueError(f"--Ts/--dt: HI = {Ts_hi} s at dt = {dt} s: {error}") from None
-    if steps > MAX_STEPS_PER_JUMP:
-        raise ValueError(f"--Ts/--dt: a jump with Ts = {Ts_hi} s at dt = {dt} s takes {steps:,} RK4 steps "
-                         f"(stance and flight), more than {MAX_STEPS_PER_JUMP:,}; narrow --Ts or raise --dt")
+    steps = longest_jump_steps(ranges, profile, dt, g)
+    if phases.over_step_bound(steps):  # each such jump would fail as too-many-steps
+        raise ValueError(f"--Ts/--dt: a jump with Ts = {ranges['Ts'][1]} s at dt = {dt} s takes {steps:,} RK4 "
+                         f"steps at dt, more than a jump may take with its error control ({phases.MAX_STEPS:,} "
+                         "in all); narrow --Ts or raise --dt")
+    return steps
 
 
 # -- memory -------------------------------------------------------------------------------------------
@@ -187,12 +194,23 @@ def result_bytes(params: Parameters, profile: str) -> int:
     return size
 
 
-def memory_needed(samples: int, chunk_size: int, per_jump: int, chunks_here: int) -> dict[str, int]:
+def jump_bytes(steps: int) -> int:
+    """Bytes one running jump of ``steps`` RK4 steps at dt holds at most: :data:`STEP_BYTES` for each step
+    of the two passes :func:`biped.kernel.solve` keeps at once (dt and dt/2, or a halving and its half),
+    3 x 2**REFINEMENTS x ``steps`` at the finest, and never more than the bound on the steps it may take,
+    :data:`biped.phases.MAX_STEPS` (the passes it holds are among the steps it took)."""
+    return STEP_BYTES * (min(3 * 2**phases.REFINEMENTS * steps, phases.MAX_STEPS) + 2)
+
+
+def memory_needed(samples: int, chunk_size: int, per_jump: int, chunks_here: int, steps: int,
+                  threads: int = 1) -> dict[str, int]:
     """Bytes a sweep needs: ``results`` (the arrays this process gathers, ``samples * per_jump``) and
     ``chunk`` (one chunk in flight: :data:`CHUNK_BYTES_PER_JUMP` a configuration plus its results, its
-    samples drawn in :data:`DRAWS_PER_SAMPLE` doubles each), and ``here``, what this machine holds with
-    ``chunks_here`` chunks running on it at once."""
-    chunk = min(chunk_size, samples) * (CHUNK_BYTES_PER_JUMP + per_jump + 8 * DRAWS_PER_SAMPLE)
+    samples drawn in :data:`DRAWS_PER_SAMPLE` doubles each, and for each of the chunk's ``threads`` the
+    running jump, :func:`jump_bytes` of the longest jump's ``steps``), and ``here``, what this machine holds
+    with ``chunks_here`` chunks running on it at once."""
+    size = min(chunk_size, samples)
+    chunk = size * (CHUNK_BYTES_PER_JUMP + per_jump + 8 * DRAWS_PER_SAMPLE) + min(threads, size) * jump_bytes(steps)
     results = samples * per_jump
     return {"results": results, "chunk": chunk, "here": results + chunks_here * chunk}
 
@@ -330,17 +348,18 @@ class Progress:
 
 def run(samples: int, seed: int = 0, ranges: dict | None = None, profile: str = "paper",
         params: Parameters | None = None, chunk_size: int = 5000, start: int = 0, client=None,
-        progress=None) -> dict[str, np.ndarray]:
+        progress=None, signals: SignalHold | None = None) -> dict[str, np.ndarray]:
     """Sample and simulate; returns the arrays the file holds (``meta`` included).
 
     Chunks of ``chunk_size`` jumps run one after the other in this process, or as tasks of the Dask
     ``client`` (``distributed.Client``), their results gathered in chunk order. ``progress`` is called
     with the number of jumps done after each chunk. An exception (KeyboardInterrupt too) cancels the
-    chunks not yet done.
+    chunks not yet done; so does a stop ``signals`` (the caller's :class:`biped.outputs.SignalHold`) saw
+    but compiled code swallowed (:func:`_check_stop`, after each chunk).
     """
     ranges = {**DEFAULT_RANGES, **(ranges or {})}
     params = Parameters() if params is None else params
-    check_options(samples, seed, ranges, profile, params.dt, chunk_size, start)
+    check_options(samples, seed, ranges, profile, params.dt, chunk_size, start, params.g)
     offsets = range(0, samples, chunk_size)
     gathered = _Gathered(samples)
     task = (params, seed, ranges, profile)
@@ -351,9 +370,9 @@ def run(samples: int, seed: int = 0, ranges: dict | None = None, profile: str = 
             except MemoryError:
                 raise ChunkFailed(start + offset, min(chunk_size, samples - offset), "out of memory") from None
             except Exception as error:  # noqa: BLE001 (a stop wrapped by compiled code, else re-raised)
-                _check_stop(error)
+                _check_stop(signals, error)
                 raise
-            _check_stop()
+            _check_stop(signals)
             gathered.put(offset, arrays)
             if progress is not None:
                 progress(gathered.done)
@@ -380,7 +399,8 @@ def run(samples: int, seed: int = 0, ranges: dict | None = None, profile: str = 
             raise
     shared = {k: v for k, v in params.as_dict().items() if k not in ranges and k != "profile"}
     meta = {"seed": seed, "start": start, "samples": samples, "profile": profile,
-            "ranges": {k: list(map(float, v)) for k, v in ranges.items()}, "parameters": shared}
+            "ranges": {k: list(map(float, v)) for k, v in ranges.items()}, "parameters": shared,
+            "code": code_identity()}
     return {**gathered.arrays, "meta": np.array(json.dumps(meta, sort_keys=True))}
 
 
@@ -399,43 +419,16 @@ def _usable_cpus() -> int:
         return os.cpu_count() or 1
 
 
-class Interrupted(KeyboardInterrupt):
-    """SIGINT or SIGTERM arrived; ``signum`` says which."""
-
-    def __init__(self, signum: int):
-        super().__init__(signal.Signals(signum).name)
-        self.signum = signum
-
-
-class _Hold:
-    """While ``active`` (the final write), a stop waits in ``pending`` instead of interrupting;
-    ``requested`` remembers any stop (see :func:`_check_stop`)."""
-
-    active = False
-    pending: int | None = None
-    requested: int | None = None
-
-
-def _raise_interrupted(signum, frame):
-    _Hold.requested = _Hold.requested or signum
-    if _Hold.active:
-        _Hold.pending = _Hold.pending or signum
-        return
-    signal.signal(signal.SIGINT, signal.SIG_IGN)  # one stop is enough: let the clean-up finish
-    signal.signal(signal.SIGTERM, signal.SIG_IGN)
-    raise Interrupted(signum)
-
-
-def _check_stop(error: BaseException | None = None) -> None:
-    """Raise :class:`Interrupted` if a stop was requested: compiled code that calls back into Python
+def _check_stop(signals: SignalHold | None, error: BaseException | None = None) -> None:
+    """Raise :class:`biped.outputs.Interrupted` if a stop came: compiled code that calls back into Python
     (Numba) turns the handler's exception into a ``SystemError`` (``error``, whose causes hold it) or
-    swallows it; the sweep looks again after each chunk."""
+    swallows it; the sweep looks again after each chunk (``signals.requested``)."""
     while error is not None:
         if isinstance(error, Interrupted):
             raise Interrupted(error.signum) from None
         error = error.__cause__ or error.__context__
-    if _Hold.requested is not None:
-        raise Interrupted(_Hold.requested)
+    if signals is not None and signals.requested is not None:
+        raise Interrupted(signals.requested)
 
 
 def _ignore_sigint() -> None:
@@ -476,33 +469,33 @@ def connect(scheduler: str, workers: int | None):
     return Client(scheduler, timeout="10s"), None
 
 
-def source_digest() -> str:
-    """SHA-256 of this ``biped`` package's source files and NumPy's version: equal on two machines only if
-    they simulate alike (checked for every worker of a cluster before any work)."""
-    import hashlib
+def code_identity() -> dict[str, str]:
+    """The code a jump's numbers depend on: ``biped`` (:func:`biped.jit.source_digest`, every source file
+    of the package), NumPy's and Numba's versions. Equal on two machines only if they simulate alike
+    (checked for every worker of a cluster before any work) and written into the sweep's ``meta``."""
+    import numba
 
-    digest = hashlib.sha256(np.__version__.encode())
-    root = Path(__file__).resolve().parent
-    for path in sorted(root.rglob("*.py")):
-        digest.update(path.relative_to(root).as_posix().encode() + b"\0" + path.read_bytes())
-    return digest.hexdigest()
+    from .jit import source_digest
+
+    return {"biped": source_digest(), "numpy": np.__version__, "numba": numba.__version__}
 
 
 def check_workers(client, chunk_bytes: int = 0) -> None:
-    """``ValueError`` naming a worker whose ``biped`` or NumPy differs from this one (:func:`source_digest`),
-    when the cluster has no worker, or when a worker's memory limit is below ``chunk_bytes`` (one chunk)."""
+    """``ValueError`` naming a worker whose ``biped``, NumPy or Numba differs from this one
+    (:func:`code_identity`), when the cluster has no worker, or when a worker's memory limit is below
+    ``chunk_bytes`` (one chunk)."""
     try:
-        digests = client.run(source_digest)
+        digests = client.run(code_identity)
     except Exception as error:  # noqa: BLE001 (a worker without biped cannot even unpickle the call)
         raise ValueError(f"--scheduler: the workers cannot run biped: {type(error).__name__}: "
                          f"{shorten(str(error), 120)}") from None
     if not digests:
         raise ValueError("--scheduler: the cluster has no worker")
-    mine = source_digest()
+    mine = code_identity()
     other = sorted(w for w, d in digests.items() if d != mine)
     if other:
         raise ValueError(f"--scheduler: {len(other)} of {len(digests)} workers (first {other[0]}) run another "
-                         "biped or NumPy than this machine; install the same checkout and environment.txt there")
+                         "biped, NumPy or Numba than this machine; install the same checkout and environment.txt there")
     limits = [w.get("memory_limit") or 0 for w in client.scheduler_info()["workers"].values()]
     small = [x for x in limits if 0 < x < chunk_bytes]
     if small:
@@ -546,7 +539,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _options(args):
-    """The checked options of ``args``: ``(ranges, params, output)``; ``ValueError`` naming the option."""
+    """The checked options of ``args``: ``(ranges, params, output, steps)`` (``steps``:
+    :func:`longest_jump_steps`); ``ValueError`` naming the option."""
     from .cli import UsageError, parse_number  # the jump command's number grammar: ASCII decimals
 
     try:
@@ -562,20 +556,31 @@ def _options(args):
             raise ValueError("--workers: only with --scheduler local (a cluster has its own workers)")
         if args.workers < 1:
             raise ValueError(f"--workers: {args.workers} must be at least 1")
-    check_options(args.samples, args.seed, {**DEFAULT_RANGES, **ranges}, args.profile, dt, args.chunk_size,
-                  args.start)
+    steps = check_options(args.samples, args.seed, {**DEFAULT_RANGES, **ranges}, args.profile, dt,
+                          args.chunk_size, args.start)
     # the shared parameters; Ts is sampled, so its own value only has to admit dt
     params = Parameters().replace(dt=dt, Ts=max(Parameters().Ts, dt))
-    return ranges, params, check_output(args.output)
+    return ranges, params, check_output(args.output), steps
 
 
-def _check_memory(args, params) -> int:
-    """``ValueError`` with the estimate when the sweep does not fit in this machine's memory; returns the
-    bytes one chunk needs (for :func:`check_workers`)."""
+def _check_memory(args, params, Ts: float, steps: int) -> int:
+    """``ValueError`` with the estimate when the sweep does not fit in this machine's memory (naming
+    ``--Ts/--dt`` when its longest jumps, ``steps`` RK4 steps at Ts = ``Ts`` s, alone do not); returns the
+    bytes one chunk needs on a worker (for :func:`check_workers`). In this process a chunk runs its jumps
+    on Numba's threads, on a worker on one (``NUMBA_NUM_THREADS=1``, README)."""
+    import numba
+
     per_jump = result_bytes(params, args.profile)
     here = (args.workers or _usable_cpus()) if args.scheduler == "local" else (1 if args.scheduler is None else 0)
-    need = memory_needed(args.samples, args.chunk_size, per_jump, here)
+    threads = numba.get_num_threads() if args.scheduler is None else 1
+    need = memory_needed(args.samples, args.chunk_size, per_jump, here, steps, threads)
     have = available_memory()
+    running = here * min(threads, args.chunk_size, args.samples)  # jumps running at once on this machine
+    if running * jump_bytes(steps) > have:
+        raise ValueError(
+            f"--Ts/--dt: a jump with Ts = {Ts} s at dt = {params.dt} s ({steps:,} RK4 steps at dt) holds up to "
+            f"{size_text(jump_bytes(steps))} while it runs, {running} run at once here, {size_text(have)} "
+            "available; narrow --Ts or raise --dt")
     if need["here"] > have:
         raise ValueError(
             f"--samples: {args.samples:,} jumps need about {size_text(need['here'])} of memory here "
@@ -586,83 +591,66 @@ def _check_memory(args, params) -> int:
 
 def main(args) -> int:
     """Run the ``sweep`` subcommand from parsed ``args``; exit status 2 for a bad option, 1 for a failed
-    write (results in a fallback file), 128 + signal number when interrupted."""
+    write (results in a fallback file), 128 + signal number when stopped (:class:`SignalHold`: SIGINT,
+    SIGTERM, SIGHUP where their handlers are the default ones)."""
     prog = "python -m biped sweep"
-    handlers = {}
-    _Hold.active, _Hold.pending, _Hold.requested = False, None, None
-    if threading.current_thread() is threading.main_thread():  # only there can Python take signals
-        handlers = {s: signal.signal(s, _raise_interrupted) for s in (signal.SIGINT, signal.SIGTERM)}
     client = cluster = None
-    wrote = False
+    wrote = None  # the file the results went to, once written whole
     start = time.perf_counter()
-    try:
+    with SignalHold() as signals:
         try:
-            ranges, params, output = _options(args)
-            chunk = _check_memory(args, params)  # before a cluster is started
-            if args.scheduler is not None:
-                try:
-                    client, cluster = connect(args.scheduler, args.workers)
-                except (OSError, TimeoutError, ValueError) as error:
-                    raise ValueError(f"--scheduler: cannot reach {shorten(repr(args.scheduler))}: "
-                                     f"{shorten(str(error), 160)}") from None
-                check_workers(client, chunk)
-        except ValueError as error:
-            print(f"{prog}: error: {error}", file=sys.stderr)
-            return 2
-        try:
-            arrays = run(args.samples, args.seed, ranges, args.profile, params, args.chunk_size, args.start,
-                         client, progress=Progress(args.samples))
-        except ChunkFailed as error:
-            print(f"{prog}: error: {error}", file=sys.stderr)
-            return 1
-        _close(client, cluster)
-        client = cluster = None
-        try:
-            with _signals_held():  # a stop now would leave the answer to "was it written?" open
-                write_output(output, arrays)
-                wrote = True
-        except FallbackWritten as error:
-            print(f"{prog}: error: {error}", file=sys.stderr)
-            return 1
-        except (OSError, ValueError) as error:
-            reason = error.strerror if isinstance(error, OSError) and error.strerror else str(error)
-            print(f"{prog}: error: could not write {shorten(repr(str(output)), 200)} nor a fallback ({reason}); "
-                  "the results are lost", file=sys.stderr)
-            return 1
-    except KeyboardInterrupt as stop:
-        signum = stop.signum if isinstance(stop, Interrupted) else signal.SIGINT
-        _close(client, cluster)
-        done = f"{output} was written whole" if wrote else "nothing written"
-        print(f"{prog}: stopped by {signal.Signals(signum).name} after {time.perf_counter() - start:.1f} s; "
-              f"{done}", file=sys.stderr)
-        return 128 + signum
-    finally:
-        _close(client, cluster)
-        for s, handler in handlers.items():
-            signal.signal(s, handler)
+            try:
+                ranges, params, output, steps = _options(args)
+                Ts = {**DEFAULT_RANGES, **ranges}["Ts"][1]
+                chunk = _check_memory(args, params, Ts, steps)  # before a cluster is started
+                if args.scheduler is not None:
+                    try:
+                        client, cluster = connect(args.scheduler, args.workers)
+                    except (OSError, TimeoutError, ValueError) as error:
+                        raise ValueError(f"--scheduler: cannot reach {shorten(repr(args.scheduler))}: "
+                                         f"{shorten(str(error), 160)}") from None
+                    check_workers(client, chunk)
+            except ValueError as error:
+                print(f"{prog}: error: {error}", file=sys.stderr)
+                return 2
+            try:
+                arrays = run(args.samples, args.seed, ranges, args.profile, params, args.chunk_size, args.start,
+                             client, progress=Progress(args.samples), signals=signals)
+            except ChunkFailed as error:
+                print(f"{prog}: error: {error}", file=sys.stderr)
+                return 1
+            _close(client, cluster)
+            client = cluster = None
+            signals.defer()  # a stop now waits for the whole file: "was it written?" has one answer
+            failed = None
+            try:
+                wrote = write_output(output, arrays)
+            except FallbackWritten as error:
+                wrote, failed = error.fallback, str(error)
+            except (OSError, ValueError) as error:
+                reason = error.strerror if isinstance(error, OSError) and error.strerror else str(error)
+                failed = (f"could not write {shorten(repr(str(output)), 200)} nor a fallback ({reason}); "
+                          "the results are lost")
+            signals.arm()  # a stop that came during the write acts now
+            if failed is not None:
+                print(f"{prog}: error: {failed}", file=sys.stderr)
+                return 1
+        except KeyboardInterrupt as stop:
+            signals.handled()  # the exit status says it; a second stop would only cut the clean-up short
+            signum = stop.signum if isinstance(stop, Interrupted) else signal.SIGINT
+            _close(client, cluster)
+            done = f"{shown_path(wrote)} was written whole" if wrote is not None else "nothing written"
+            print(f"{prog}: stopped by {signal.Signals(signum).name} after {time.perf_counter() - start:.1f} s; "
+                  f"{done}", file=sys.stderr)
+            return 128 + signum
+        finally:
+            _close(client, cluster)
     failure = arrays["failure"]
     causes, counts = np.unique(failure[failure != ""], return_counts=True)
     failed = ", ".join(f"{c} {k}" for c, k in zip(causes, counts)) or "none"
     print(f"wrote {output}: {len(failure)} jumps in {time.perf_counter() - start:.1f} s, "
           f"{int((failure == '').sum())} simulated, {int(arrays['ok'].sum())} pass every check; failed: {failed}")
     return 0
-
-
-@contextlib.contextmanager
-def _signals_held():
-    """SIGINT and SIGTERM wait while the output is written, then act (:class:`Interrupted`).
-
-    A flag, not a signal mask: a mask is per thread, and the kernel hands a process's signal to any
-    thread that does not block it (NumPy's, Dask's), whose C handler still wakes the main thread.
-    """
-    _Hold.active, _Hold.pending = True, None
-    try:
-        yield
-    finally:
-        _Hold.active = False
-        if _Hold.pending is not None:
-            signum, _Hold.pending = _Hold.pending, None
-            _raise_interrupted(signum, None)
 
 
 def _close(client, cluster) -> None:

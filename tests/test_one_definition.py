@@ -27,6 +27,21 @@ FORMULAS = {
     "RK4 step of the reduced formulation": ("kernel.py", r"sixth \* \(w0 \+ 2\.0 \*"),
     "step-doubling estimate": ("phases.py", r"16\.0 / 15\.0"),
     "outcome names": ("summary.py", r"\"foot_horizontal_distance\", \"foot_max_height\""),
+    "planned flight time Tf = 2 vy0 / g": ("gap.py", r"2\.0 \* (\w+|\w+\([^()]*\)) / (params\.)?g\b"),
+    "the step bound: 3 x the steps at dt (dt and dt/2) against MAX_STEPS":
+        ("phases.py", r"3 \* (\w+|\w+\([^()]*\)) > (phases\.)?MAX_STEPS"),
+    "hash of the package's sources (Numba's cache, the sweep's workers)": ("jit.py", r"rglob\(\"\*\.py\"\)"),
+    "exception of a held signal": ("outputs.py", r"^class \w+\((KeyboardInterrupt|BaseException)\)"),
+    "signal handlers put in place and back (the hold)":
+        ("outputs.py", r"signal\.signal\([\w.]+, (?!signal\.SIG_IGN\))|signal\.raise_signal\("),
+}
+
+#: Restatements still in a file this branch may not edit, each to go when its owner's rewrite calls the one
+#: definition (biped/kernel.py: its planned_steps and solve); the equality below then fails, so the entry
+#: goes with them and the formula is held to one file.
+STILL_RESTATED = {
+    "planned flight time Tf = 2 vy0 / g": {"kernel.py"},
+    "the step bound: 3 x the steps at dt (dt and dt/2) against MAX_STEPS": {"kernel.py"},
 }
 
 
@@ -37,8 +52,30 @@ def sources():
 @pytest.mark.parametrize("formula", FORMULAS)
 def test_written_once(formula):
     module, pattern = FORMULAS[formula]
-    found = {name for name, text in sources().items() if re.search(pattern, text)}
-    assert found == {module}, f"{formula}: found in {sorted(found)}"
+    found = {name for name, text in sources().items() if re.search(pattern, text, re.MULTILINE)}
+    assert found == {module} | STILL_RESTATED.get(formula, set()), f"{formula}: found in {sorted(found)}"
+
+
+def test_one_bound_on_steps_and_one_count():
+    """The sweep's up-front refusal is the single jump's bound (issue 10): no module keeps its own bound on
+    RK4 steps or its own count of them (biped/sweep.py had MAX_STEPS_PER_JUMP and steps_per_jump)."""
+    text = sources()
+    bounds = {name: found for name, t in text.items() if (found := re.findall(r"^(MAX_\w*STEPS\w*) *=", t, re.M))}
+    assert bounds == {"phases.py": ["MAX_STEPS"], "parameters.py": ["MAX_STANCE_STEPS"]}, bounds
+    counts = {name: found for name, t in text.items() if (found := re.findall(r"^def (\w*steps\w*)\(", t, re.M))}
+    assert counts == {"profiles.py": ["stance_steps"], "phases.py": ["flight_steps"], "kernel.py": ["planned_steps"],
+                      "sweep.py": ["longest_jump_steps"]}, counts  # the last calls kernel.planned_steps
+    assert "planned_steps(" in text["sweep.py"] and "over_step_bound(" in text["sweep.py"]
+    assert not re.search(r"/ dt\b|ceil\(|/ (params\.)?g\b", text["sweep.py"])  # no step count, no flight time
+
+
+def test_one_signal_hold_and_one_source_digest():
+    """The sweep holds its signals with biped.outputs.SignalHold and names its code by
+    biped.jit.source_digest, as write_set and Numba's cache do."""
+    text = sources()
+    assert "SignalHold()" in text["sweep.py"] and "SignalHold()" in text["outputs.py"]
+    assert "source_digest()" in text["sweep.py"] and "source_digest()" in text["jit.py"]
+    assert not re.search(r"hashlib|sha256", text["sweep.py"])
 
 
 def test_no_second_engine():

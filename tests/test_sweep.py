@@ -11,18 +11,22 @@ import sys
 import time
 from pathlib import Path
 
+import numba
 import numpy as np
 import psutil
 import pytest
 
+from biped import kernel, phases
 from biped import sweep as sweep_module
 from biped.batch import simulate_batch
+from biped.errors import JumpError
+from biped.jit import source_digest
 from biped.summary import OUTCOMES
 from biped.cli import main
 from biped.jump import simulate
 from biped.parameters import Parameters
-from biped.sweep import (CHUNK_BYTES_PER_JUMP, DEFAULT_RANGES, MAX_STEPS_PER_JUMP, SAMPLED, sample,
-                         steps_per_jump)
+from biped.sweep import (CHUNK_BYTES_PER_JUMP, DEFAULT_RANGES, SAMPLED, STEP_BYTES, longest_jump_steps, sample,
+                         simulate_chunk)
 
 WIDE = ["--Ts", "0.1", "0.3", "--phi3", "-0.4", "0.4", "--phi2", "2.8", "3.5"]  # some jumps fail here
 REPO = Path(__file__).resolve().parents[1]
@@ -91,6 +95,7 @@ def test_writes_every_array_and_repeats_byte_for_byte(tmp_path, capsys):
     meta = json.loads(str(data["meta"]))
     assert meta["seed"] == 2 and meta["ranges"]["Ts"] == [0.1, 0.3] and meta["parameters"]["l1"] == 0.5
     assert meta["start"] == 0 and meta["samples"] == 24
+    assert meta["code"] == {"biped": source_digest(), "numpy": np.__version__, "numba": numba.__version__}
     assert main(["sweep", "--samples", "24", "--seed", "3", "--output", str(tmp_path / "c.npz")] + WIDE) == 0
     assert (tmp_path / "c.npz").read_bytes() != (tmp_path / "a.npz").read_bytes()
 
@@ -144,11 +149,14 @@ def test_workers_with_another_biped_are_refused_before_any_work():
         def scheduler_info(self):
             return {"workers": {w: {"memory_limit": 10_000_000} for w in self.digests}}
 
-    sweep_module.check_workers(Cluster({"tcp://a:1": sweep_module.source_digest()}))
-    with pytest.raises(ValueError, match=r"--scheduler: 1 of 2 workers \(first tcp://b:1\) run another biped"):
-        sweep_module.check_workers(Cluster({"tcp://a:1": sweep_module.source_digest(), "tcp://b:1": "0" * 64}))
+    mine = sweep_module.code_identity()
+    assert mine["biped"] == source_digest()  # the Numba cache's digest: one function (biped.jit)
+    sweep_module.check_workers(Cluster({"tcp://a:1": mine}))
+    for other in ({**mine, "biped": "0" * 64}, {**mine, "numpy": "1.0"}, {**mine, "numba": "0.1"}):
+        with pytest.raises(ValueError, match=r"--scheduler: 1 of 2 workers \(first tcp://b:1\) run another biped"):
+            sweep_module.check_workers(Cluster({"tcp://a:1": mine, "tcp://b:1": other}))
     with pytest.raises(ValueError, match="--chunk-size: a chunk of about 20 MB is more than a worker's memory"):
-        sweep_module.check_workers(Cluster({"tcp://a:1": sweep_module.source_digest()}), 20_000_000)
+        sweep_module.check_workers(Cluster({"tcp://a:1": mine}), 20_000_000)
     with pytest.raises(ValueError, match="no worker"):
         sweep_module.check_workers(Cluster({}))
 
@@ -176,7 +184,8 @@ def test_workers_with_another_biped_are_refused_before_any_work():
     (["--samples", "3", "--scheduler", "no-port"], "--scheduler"),
     (["--samples", "1000000000000", "--scheduler", "local"], "--samples"),  # before a cluster starts
     (["--samples", "3", "--Ts", "100", "100"], "--Ts"),  # beyond the parameters' bound
-    (["--samples", "3", "--Ts", "5", "5", "--dt", "1e-4"], "--Ts"),  # 245,000 RK4 steps a jump
+    (["--samples", "3", "--Ts", "6.9", "6.9", "--dt", "1e-4"], "--Ts"),  # 338,101 steps, x 3 beyond MAX_STEPS
+    (["--samples", "3", "--Ts", "0.1", "9", "--dt", "1e-4", "--profile", "mixed"], "--dt"),
     (["--samples", "3", "--Ts", "0.2", "0.2", "--dt", "1e-6"], "--dt"),
     (["--samples", "1000000000000"], "--samples"),  # memory
 ])
@@ -216,11 +225,96 @@ def test_working_memory_per_jump_is_not_below_the_measured_peak():
     assert float(run.stdout) <= CHUNK_BYTES_PER_JUMP, run.stdout
 
 
-def test_steps_per_jump_are_those_of_the_single_path():
-    for Ts, dt, profile in ((0.203, 1e-3, "paper"), (0.17, 7e-4, "zero-force")):
-        params = Parameters(Ts=Ts, dt=dt, profile=profile)
-        assert steps_per_jump(Ts, dt, profile) == len(simulate(params).t) - 1
-    assert steps_per_jump(5.0, 1e-4) == 245_000 > MAX_STEPS_PER_JUMP
+def test_the_step_bound_is_the_single_jumps():
+    """The sweep refuses a range exactly when its longest jump would fail as too-many-steps in the kernel
+    and in the single path: the count is biped.kernel.planned_steps, the bound biped.phases'."""
+    dt = 1e-4
+    for name in ("paper", "zero-force"):
+        end = 1.0 if name == "paper" else -1.0
+        # the largest Ts (to 0.1 ms, below 10 s) whose jump stays within the bound, and the next one
+        within, beyond = 1, 100_000
+        assert phases.over_step_bound(kernel.planned_steps(beyond * 1e-4, end, dt, 9.81))
+        while beyond - within > 1:
+            k = (within + beyond) // 2
+            within, beyond = (within, k) if phases.over_step_bound(kernel.planned_steps(k * 1e-4, end, dt, 9.81)) \
+                else (k, beyond)
+        Ts = within * 1e-4
+        for Ts, beyond in ((Ts, False), (Ts + 1e-4, True)):
+            assert longest_jump_steps({"Ts": (0.1, Ts)}, name, dt) == kernel.planned_steps(Ts, end, dt, 9.81)
+            refused = False
+            try:
+                sweep_module.check_options(3, 0, {**DEFAULT_RANGES, "Ts": (0.1, Ts)}, name, dt, 10)
+            except ValueError as error:
+                refused = "--Ts/--dt" in str(error) and "more than a jump may take" in str(error)
+            params = Parameters(Ts=Ts, dt=dt, profile=name)
+            started = time.perf_counter()
+            batch = simulate_batch(params, Ts=[Ts], profile=[name])
+            with pytest.raises(JumpError) as raised:  # these long stances fail anyway; the question is how
+                simulate(params)
+            assert time.perf_counter() - started < 10  # neither runs a jump of a million steps
+            assert refused == beyond == (batch.failure[0] == "too-many-steps"), (name, Ts)
+            assert beyond == ("more than 1000000 RK4 steps" in str(raised.value)), (name, Ts, raised.value)
+
+
+def test_a_range_beyond_the_bound_is_refused_at_once_in_a_fresh_process(tmp_path):
+    """``--Ts 100 100`` (issue 10: "must not run for minutes"): exit 2 and one line, in seconds."""
+    started = time.perf_counter()
+    run = sweep_process("--samples", 1000, "--Ts", 100, 100, "--output", tmp_path / "s.npz", timeout=60)
+    assert run.returncode == 2 and run.stderr.count("\n") == 1 and "--Ts" in run.stderr, run.stderr
+    assert time.perf_counter() - started < 20 and not list(tmp_path.iterdir())
+
+
+def test_failed_jumps_in_a_sweep_do_no_further_work():
+    """Jumps of 328,301 RK4 steps at dt (Ts = 6.7 s at dt = 0.1 ms, within the bound) whose stance fails
+    within its first steps: 60 of them take well under a second, where running each would take seconds."""
+    ranges = {**DEFAULT_RANGES, "Ts": (6.7, 6.7)}
+    params = Parameters(dt=1e-4)
+    simulate_chunk(params, 0, ranges, "paper", 0, 2)  # compiled or loaded
+    started = time.perf_counter()
+    arrays = simulate_chunk(params, 0, ranges, "paper", 0, 60)
+    seconds = time.perf_counter() - started
+    assert set(arrays["failure"]) <= {"singular-stance", "non-finite-stance"}, set(arrays["failure"])
+    assert np.all(arrays["failure_time"] < 1.0) and np.all(arrays["dt_used"] == 1e-4)  # no refinement
+    assert seconds < 2.0, seconds
+
+
+def test_a_running_jump_holds_at_most_step_bytes_a_step():
+    """:data:`STEP_BYTES` against a fresh process's peak resident size (one Numba thread) over one jump of
+    98,001 RK4 steps at dt (Ts = 0.2 s, dt = 10 us; accepted at dt, so its two passes hold 3 x the steps)."""
+    script = (
+        "import sys\n"
+        "from biped.batch import simulate_batch\n"
+        "from biped.parameters import Parameters\n"
+        "def status(key):\n"
+        "    return next(int(l.split()[1]) * 1024 for l in open('/proc/self/status') if l.startswith(key))\n"
+        "simulate_batch(Parameters(), Ts=[0.2])\n"
+        "open('/proc/self/clear_refs', 'w').write('5')  # VmHWM from here\n"
+        "before = status('VmRSS:')\n"
+        "r = simulate_batch(Parameters(dt=1e-5), Ts=[0.2])\n"
+        "print(status('VmHWM:') - before, r.failure[0] or 'ok', r.dt_used[0])\n")
+    run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, cwd=REPO, timeout=120,
+                         env={**os.environ, "NUMBA_NUM_THREADS": "1"})
+    if run.returncode != 0 and "clear_refs" in run.stderr:
+        pytest.skip("no /proc/self/clear_refs here: " + run.stderr.strip().splitlines()[-1])
+    assert run.returncode == 0, run.stderr
+    grown, status, dt_used = run.stdout.split()
+    steps = kernel.planned_steps(0.2, 1.0, 1e-5, 9.81)
+    assert status == "ok" and float(dt_used) == 1e-5, run.stdout
+    assert 3 * steps * 296 < int(grown) <= 3 * steps * STEP_BYTES, (int(grown) / (3 * steps), run.stdout)
+    assert sweep_module.jump_bytes(steps) >= 3 * steps * STEP_BYTES  # what the estimate counts for it
+
+
+def test_the_memory_estimate_counts_the_running_jumps(monkeypatch, capsys, tmp_path):
+    """The default range's jumps (981 RK4 steps at dt) fit in 400 MB; those at dt = 10 us (98,001) do
+    not: up to 500 MB each while they run (:func:`biped.sweep.jump_bytes`), refused before any work."""
+    monkeypatch.setattr(sweep_module, "available_memory", lambda: 400_000_000)
+    small = sweep_module.memory_needed(10, 5000, 324, 1, longest_jump_steps(DEFAULT_RANGES, "paper", 1e-3), 2)
+    large = sweep_module.memory_needed(10, 5000, 324, 1, longest_jump_steps(DEFAULT_RANGES, "paper", 1e-5), 2)
+    assert small["chunk"] < 40_000_000 and large["chunk"] > 2 * 400_000_000
+    assert main(["sweep", "--samples", "10", "--dt", "1e-5", "--output", str(tmp_path / "s.npz")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--Ts/--dt" in err and "holds up to 500 MB while it runs" in err, err
+    assert not list(tmp_path.iterdir())
 
 
 def test_negative_range_bounds_are_numbers(tmp_path):
@@ -373,18 +467,25 @@ def test_a_failed_final_write_keeps_the_results_beside_it_when_the_temporary_fol
 
 
 # -- stopping -----------------------------------------------------------------------------------------
-def _stop_after_first_progress(tmp_path, signum, *extra, group=False):
+def _stop_after_first_progress(tmp_path, signum, *extra, group=False, ignored=None):
     """Start a long sweep, wait for its first progress line, send ``signum`` (to its whole process group
     if ``group``, as Ctrl-C in a terminal does); returns (rc, stderr lines, seconds, the process's children
-    before the signal)."""
+    before the signal). ``ignored``: a signal the sweep starts with ignored (as under ``nohup``), sent
+    first; the sweep must run on."""
     output = tmp_path / "s.npz"
+    ignore = None if ignored is None else (lambda: signal.signal(ignored, signal.SIG_IGN))
     process = subprocess.Popen([sys.executable, "-m", "biped", "sweep", "--samples", "8000",
                                 "--chunk-size", "200", "--output", str(output), *extra],
-                               stderr=subprocess.PIPE, text=True, cwd=REPO, start_new_session=group)
+                               stderr=subprocess.PIPE, text=True, cwd=REPO, start_new_session=group,
+                               preexec_fn=ignore)
     try:
         first = process.stderr.readline()
         assert PROGRESS.fullmatch(first.strip()), first
         children = psutil.Process(process.pid).children(recursive=True)
+        if ignored is not None:
+            process.send_signal(ignored)
+            time.sleep(1.0)
+            assert process.poll() is None, "the sweep took a signal it started with ignored"
         started = time.perf_counter()
         if group:
             os.killpg(process.pid, signum)
@@ -399,12 +500,18 @@ def _stop_after_first_progress(tmp_path, signum, *extra, group=False):
     return rc, rest.strip().splitlines(), time.perf_counter() - started, children
 
 
-@pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGINT])
+@pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGINT, signal.SIGHUP])
 def test_a_signal_stops_an_in_process_sweep_at_once(tmp_path, signum):
     rc, lines, seconds, _ = _stop_after_first_progress(tmp_path, signum)
     assert rc == 128 + signum and seconds < 5
     name = signal.Signals(signum).name
     assert re.fullmatch(rf"python -m biped sweep: stopped by {name} after [\d.]+ s; nothing written", lines[-1]), lines
+
+
+def test_a_signal_the_sweep_started_with_ignored_stays_ignored(tmp_path):
+    """``nohup python -m biped sweep ...``: SIGHUP does nothing; SIGTERM still stops it."""
+    rc, lines, seconds, _ = _stop_after_first_progress(tmp_path, signal.SIGTERM, ignored=signal.SIGHUP)
+    assert rc == 128 + signal.SIGTERM and "stopped by SIGTERM" in lines[-1], lines
 
 
 @pytest.mark.parametrize("signum, group", [(signal.SIGTERM, False), (signal.SIGINT, True)])
@@ -448,18 +555,21 @@ def test_a_fifo_put_at_the_output_during_the_sweep_is_not_replaced(tmp_path, mon
     assert target.is_fifo() and np.load(tmp_path / f"s.unsaved-{os.getpid()}.npz")["phi1"].shape == (3,)
 
 
-def test_sigterm_during_the_final_write_waits_for_the_whole_file(tmp_path, monkeypatch, capsys):
+@pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGINT, signal.SIGHUP])
+def test_a_signal_during_the_final_write_waits_for_the_whole_file(tmp_path, monkeypatch, capsys, signum):
+    """The sweep's hold (biped.outputs.SignalHold, deferred) keeps the three signals from write_set's own."""
     import biped.results
 
     real = biped.results.write_npz
     target = tmp_path / "s.npz"
 
-    def write_under_sigterm(path, arrays):
-        os.kill(os.getpid(), signal.SIGTERM)  # held until the file is in place
+    def write_under_signal(path, arrays):
+        os.kill(os.getpid(), signum)  # held until the file is in place
         real(path, arrays)
 
-    monkeypatch.setattr(biped.results, "write_npz", write_under_sigterm)
-    assert main(["sweep", "--samples", "3", "--output", str(target)]) == 128 + signal.SIGTERM
+    monkeypatch.setattr(biped.results, "write_npz", write_under_signal)
+    assert main(["sweep", "--samples", "3", "--output", str(target)]) == 128 + signum
     err = capsys.readouterr().err
-    assert err.count("\n") == 1 and "stopped by SIGTERM" in err and "was written whole" in err, err
+    name = signal.Signals(signum).name
+    assert err.count("\n") == 1 and f"stopped by {name}" in err and "was written whole" in err, err
     assert np.load(target)["phi1"].shape == (3,) and [p.name for p in tmp_path.iterdir()] == ["s.npz"]
