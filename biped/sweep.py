@@ -83,10 +83,11 @@ CHUNK_BYTES_PER_JUMP = 2_600
 #: Bytes a running jump holds per RK4 step of the passes it keeps at once (per thread of a chunk: the
 #: samples of the jump at dt and at dt/2, 37 floats a step, and its outcomes' temporaries). Measured with
 #: ``/proc/self/status`` (peak resident size, VmHWM after ``clear_refs``) in a process of one Numba thread,
-#: over single jumps: 955 to 1,255 B per RK4 step at dt for jumps accepted at dt (Ts = 0.18 s zero-force
-#: and 0.2 s paper at dt = 1e-5 s, 84,601 and 98,001 steps; 0.2 s at 3.1e-6 s, 316,131 steps) and for issue
-#: 10's near-singular jump (1,229 and 1,244 B at dt = 1e-4 and 3e-5 s): two passes hold 3 x the steps at
-#: dt, so 318 to 418 B a step held; 387 B for a jump refined to dt/4. Rounded up (``tests/test_sweep.py``).
+#: over single jumps (the kernel of main at a782b30): 1,245 to 1,255 B per RK4 step at dt for jumps
+#: accepted at dt (Ts = 0.18 s zero-force and 0.2 s paper at dt = 1e-5 s, 84,601 and 98,001 steps; 0.2 s
+#: at 3.1e-6 s, 316,131 steps) and 1,146 to 1,246 B for issue 10's near-singular jump (dt = 1e-4 and
+#: 3e-5 s): two passes hold 3 x the steps at dt, so 382 to 418 B a step held; 362 B for a jump refined to
+#: dt/4 (its dt/4 and dt/8 passes). Rounded up (``tests/test_sweep.py`` checks it on one jump).
 STEP_BYTES = 500
 
 #: A progress line on stderr each time this many more percent of the jumps are done.
