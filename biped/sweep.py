@@ -35,6 +35,7 @@ results in a fallback file whose name is printed (:func:`write_output`).
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
 import os
@@ -642,8 +643,9 @@ def main(args) -> int:
             signum = stop.signum if isinstance(stop, Interrupted) else signal.SIGINT
             _close(client, cluster)
             done = f"{shown_path(wrote)} was written whole" if wrote is not None else "nothing written"
-            print(f"{prog}: stopped by {signal.Signals(signum).name} after {time.perf_counter() - start:.1f} s; "
-                  f"{done}", file=sys.stderr)
+            with contextlib.suppress(OSError):  # after SIGHUP the terminal may be gone (EIO)
+                print(f"{prog}: stopped by {signal.Signals(signum).name} after {time.perf_counter() - start:.1f} "
+                      f"s; {done}", file=sys.stderr)
             return 128 + signum
         finally:
             _close(client, cluster)
