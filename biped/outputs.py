@@ -165,7 +165,14 @@ def _existing_base(folder: Path) -> Path:
 
 
 def _probe(folder: Path, where: Path, create_folder: bool) -> None:
-    """Create and remove a file (and a folder, if ``folder`` is to be created) in ``where``."""
+    """Create and remove a file (and a folder, if ``folder`` is to be created) in ``where``; a signal waits
+    until they are removed (:class:`SignalHold`, where no enclosing hold has the signals)."""
+    with SignalHold() as signals:
+        signals.defer()
+        _probe_now(folder, where, create_folder)
+
+
+def _probe_now(folder: Path, where: Path, create_folder: bool) -> None:
     try:
         if create_folder:
             probe = tempfile.mkdtemp(prefix=_PROBE_PREFIX, dir=where)
@@ -268,42 +275,49 @@ def write_set(folder, files: Mapping[str, Callable[[Path], object]], remove: Ite
     """
     names = list(files)
     remove = [name for name in remove if name not in files]
-    folder = check_output(folder, names + remove)
-    created = _make_folders(folder)
-    with SignalHold() as signals, _locked(folder, exclusive=True):
-        signals.defer()  # a roll-forward of a killed writer's set is finished before any signal acts
-        _recover_locked(folder)
-        signals.arm()
+    with SignalHold() as signals:
+        signals.defer()  # the check's probe file and a killed writer's roll-forward finish before any signal acts
+        folder = check_output(folder, names + remove)
+        created = _make_folders(folder)
+        with _locked(folder, exclusive=True):
+            _recover_locked(folder)
+            return _stage_and_commit(folder, files, names, remove, created, signals)
+
+
+def _stage_and_commit(folder: Path, files, names: list, remove: list, created: list, signals: SignalHold):
+    """Steps 2-4 of :func:`write_set`, under its lock and its :class:`SignalHold` (deferred on entry)."""
+    staging, made = None, []
+    try:
+        signals.arm()  # a signal held so far acts now, and the folders made for the set are removed with it
         for name in names:  # again, under the lock: a folder or fifo made since is never replaced
             _check_name(folder, name, 1 << 30, 1 << 30)
         staging = Path(tempfile.mkdtemp(prefix=STAGING_PREFIX, dir=folder))
-        made = []
-        try:
-            for name in names:
-                staged = staging / name
-                staged.parent.mkdir(parents=True, exist_ok=True)
-                files[name](staged)
-                if not staged.is_file():
-                    raise OutputError(staged, "the writer made no file")
-                _fsync_file(staged)
-                parent = (folder / name).parent
-                if not parent.exists():
-                    made += _make_folders(parent)
-            signals.defer()  # from here on the new set is committed whole before any signal acts
-            journal = {"staging": staging.name, "files": names, "remove": remove}
-            if len(names) + len(remove) > 1:  # one rename is atomic by itself: no journal needed
-                _fsync_tree(staging)
-                _write_journal(folder, journal)
-            _roll_forward(folder, journal)
-        except BaseException:
-            signals.defer()
-            if (folder / JOURNAL).exists():  # a rename failed mid-commit: the journal completes it later
-                raise
-            shutil.rmtree(staging, ignore_errors=True)
-            for path in reversed(made + created):
-                with contextlib.suppress(OSError):
-                    path.rmdir()
+        for name in names:
+            staged = staging / name
+            staged.parent.mkdir(parents=True, exist_ok=True)
+            files[name](staged)
+            if not staged.is_file():
+                raise OutputError(staged, "the writer made no file")
+            _fsync_file(staged)
+            parent = (folder / name).parent
+            if not parent.exists():
+                made += _make_folders(parent)
+        signals.defer()  # from here on the new set is committed whole before any signal acts
+        journal = {"staging": staging.name, "files": names, "remove": remove}
+        if len(names) + len(remove) > 1:  # one rename is atomic by itself: no journal needed
+            _fsync_tree(staging)
+            _write_journal(folder, journal)
+        _roll_forward(folder, journal)
+    except BaseException:
+        signals.defer()
+        if (folder / JOURNAL).exists():  # a rename failed mid-commit: the journal completes it later
             raise
+        if staging is not None:
+            shutil.rmtree(staging, ignore_errors=True)
+        for path in reversed(made + created):
+            with contextlib.suppress(OSError):
+                path.rmdir()
+        raise
     return [folder / name for name in names]
 
 

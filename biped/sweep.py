@@ -541,9 +541,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.error = one_line_error
 
 
-def _options(args):
+def _options(args, signals: SignalHold):
     """The checked options of ``args``: ``(ranges, params, output, steps)`` (``steps``:
-    :func:`longest_jump_steps`); ``ValueError`` naming the option."""
+    :func:`longest_jump_steps`); ``ValueError`` naming the option. A stop waits while the output's probe
+    file exists (``signals`` deferred)."""
     from .cli import UsageError, parse_number  # the jump command's number grammar: ASCII decimals
 
     try:
@@ -563,7 +564,12 @@ def _options(args):
                           args.chunk_size, args.start)
     # the shared parameters; Ts is sampled, so its own value only has to admit dt
     params = Parameters().replace(dt=dt, Ts=max(Parameters().Ts, dt))
-    return ranges, params, check_output(args.output), steps
+    signals.defer()
+    try:
+        output = check_output(args.output)
+    finally:
+        signals.arm()
+    return ranges, params, output, steps
 
 
 def _check_memory(args, params, Ts: float, steps: int) -> int:
@@ -603,7 +609,7 @@ def main(args) -> int:
     with SignalHold() as signals:
         try:
             try:
-                ranges, params, output, steps = _options(args)
+                ranges, params, output, steps = _options(args, signals)
                 Ts = {**DEFAULT_RANGES, **ranges}["Ts"][1]
                 chunk = _check_memory(args, params, Ts, steps)  # before a cluster is started
                 if args.scheduler is not None:

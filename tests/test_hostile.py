@@ -387,6 +387,32 @@ def test_a_kill_while_staging_leaves_the_old_set_and_a_hidden_folder_the_next_wr
     assert leftovers(tmp_path) == [] and [(tmp_path / n).read_text() for n in SET] == [f"new {n}" for n in SET]
 
 
+@pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGINT], ids=["SIGTERM", "SIGINT"])
+@pytest.mark.parametrize("new_folder", [False, True], ids=["folder", "new-folder"])
+def test_a_signal_during_the_checks_probe_leaves_no_probe_and_the_old_set(tmp_path, signum, new_folder):
+    """The signal comes right after check_output's probe file (or probe folder) is made: write_set's hold
+    defers it until the probe is removed, then the write stops as for a signal while staging."""
+    folder = tmp_path / "new" / "out" if new_folder else tmp_path
+    if not new_folder:
+        write_set(folder, {name: lambda p, n=name: p.write_text(f"old {n}") for name in SET})
+    script = ("import os, signal, sys, tempfile\nfrom biped import outputs\n"
+              "real = tempfile.mkstemp if sys.argv[2] == 'file' else tempfile.mkdtemp\n"
+              "def probe(*args, **kwargs):\n"
+              "    made = real(*args, **kwargs)\n"
+              "    if outputs._PROBE_PREFIX in str(made):\n"
+              "        os.kill(os.getpid(), int(sys.argv[3]))\n"
+              "    return made\n"
+              "setattr(tempfile, real.__name__, probe)\n"
+              "outputs.write_set(sys.argv[1], {n: lambda p: p.write_text('new') for n in sys.argv[4:]})\n")
+    run = subprocess.run([sys.executable, "-c", script, str(folder), "folder" if new_folder else "file",
+                          str(int(signum)), *SET], capture_output=True, text=True)
+    assert run.returncode == -signum, run.stderr  # an uncaught KeyboardInterrupt ends the process by SIGINT
+    if new_folder:
+        assert list(tmp_path.iterdir()) == []  # no probe folder in the existing one, no folder it made
+    else:
+        assert leftovers(folder) == [] and [(folder / n).read_text() for n in SET] == [f"old {n}" for n in SET]
+
+
 def test_a_target_made_a_fifo_meanwhile_stops_the_commit_and_the_journal_completes_it_later(tmp_path):
     write_set(tmp_path, {name: lambda p, n=name: p.write_text(f"old {n}") for name in SET})
 

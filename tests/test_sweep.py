@@ -555,6 +555,25 @@ def test_a_fifo_put_at_the_output_during_the_sweep_is_not_replaced(tmp_path, mon
     assert target.is_fifo() and np.load(tmp_path / f"s.unsaved-{os.getpid()}.npz")["phi1"].shape == (3,)
 
 
+def test_a_signal_during_the_output_check_leaves_no_probe(tmp_path, monkeypatch, capsys):
+    """SIGTERM right after the check's probe file is made (the sweep's hold is armed): nothing is left."""
+    import tempfile
+
+    real = tempfile.mkstemp
+
+    def probe_then_signal(*args, **kwargs):
+        made = real(*args, **kwargs)
+        if ".biped-probe-" in made[1]:
+            os.kill(os.getpid(), signal.SIGTERM)
+        return made
+
+    monkeypatch.setattr(tempfile, "mkstemp", probe_then_signal)
+    assert main(["sweep", "--samples", "3", "--output", str(tmp_path / "s.npz")]) == 128 + signal.SIGTERM
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "stopped by SIGTERM" in err and "nothing written" in err, err
+    assert list(tmp_path.iterdir()) == []
+
+
 @pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGINT, signal.SIGHUP])
 def test_a_signal_during_the_final_write_waits_for_the_whole_file(tmp_path, monkeypatch, capsys, signum):
     """The sweep's hold (biped.outputs.SignalHold, deferred) keeps the three signals from write_set's own."""
