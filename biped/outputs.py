@@ -38,7 +38,10 @@ Guarantee. An exception during step 2 (a full disk: ``ENOSPC``, a writer's error
 or SIGHUP during step 2 removes the staging folder and leaves the old set untouched (for SIGTERM and
 SIGHUP only where their handler is the default one and the write runs in the main thread; the signal
 is then delivered again after the clean-up, so the process still ends as the signal says). SIGINT,
-SIGTERM and SIGHUP arriving during steps 3-4 are held until the new set is complete, then delivered.
+SIGTERM and SIGHUP arriving during steps 3-4 are held until the new set is complete, then delivered;
+arriving during the check (its probe file), while the folders are made, the staging folder is created
+or step 1's roll-forward runs, they are held until that is done, then act as in step 2
+(:class:`SignalHold`).
 
 Limits, honestly. POSIX renames are atomic one at a time, not three at a time. A SIGKILL (or a
 power cut) during step 4, a window of a few renames, leaves some new and some old files visible
@@ -167,8 +170,7 @@ def _existing_base(folder: Path) -> Path:
 def _probe(folder: Path, where: Path, create_folder: bool) -> None:
     """Create and remove a file (and a folder, if ``folder`` is to be created) in ``where``; a signal waits
     until they are removed (:class:`SignalHold`, where no enclosing hold has the signals)."""
-    with SignalHold() as signals:
-        signals.defer()
+    with SignalHold(deferred=True):
         _probe_now(folder, where, create_folder)
 
 
@@ -275,8 +277,8 @@ def write_set(folder, files: Mapping[str, Callable[[Path], object]], remove: Ite
     """
     names = list(files)
     remove = [name for name in remove if name not in files]
-    with SignalHold() as signals:
-        signals.defer()  # the check's probe file and a killed writer's roll-forward finish before any signal acts
+    # deferred: the check's probe, the folders made and a killed writer's roll-forward finish before a signal acts
+    with SignalHold(deferred=True) as signals:
         folder = check_output(folder, names + remove)
         created = _make_folders(folder)
         with _locked(folder, exclusive=True):
@@ -288,10 +290,10 @@ def _stage_and_commit(folder: Path, files, names: list, remove: list, created: l
     """Steps 2-4 of :func:`write_set`, under its lock and its :class:`SignalHold` (deferred on entry)."""
     staging, made = None, []
     try:
-        signals.arm()  # a signal held so far acts now, and the folders made for the set are removed with it
         for name in names:  # again, under the lock: a folder or fifo made since is never replaced
             _check_name(folder, name, 1 << 30, 1 << 30)
-        staging = Path(tempfile.mkdtemp(prefix=STAGING_PREFIX, dir=folder))
+        staging = Path(tempfile.mkdtemp(prefix=STAGING_PREFIX, dir=folder))  # deferred: never made but unknown
+        signals.arm()  # a signal held so far acts now; the staging and the folders made go with it
         for name in names:
             staged = staging / name
             staged.parent.mkdir(parents=True, exist_ok=True)
@@ -301,7 +303,9 @@ def _stage_and_commit(folder: Path, files, names: list, remove: list, created: l
             _fsync_file(staged)
             parent = (folder / name).parent
             if not parent.exists():
+                signals.defer()  # each folder it makes is in ``made`` before a signal acts
                 made += _make_folders(parent)
+                signals.arm()
         signals.defer()  # from here on the new set is committed whole before any signal acts
         journal = {"staging": staging.name, "files": names, "remove": remove}
         if len(names) + len(remove) > 1:  # one rename is atomic by itself: no journal needed
@@ -471,11 +475,12 @@ class SignalHold:
 
     SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
 
-    def __init__(self):
+    def __init__(self, deferred: bool = False):
+        """``deferred``: start deferred (no moment between taking the signals and :meth:`defer`)."""
         self.previous = {}
         self.pending = None
         self.requested = None
-        self.deferring = False
+        self.deferring = deferred
         self.dropping = False
 
     def __enter__(self):

@@ -73,7 +73,7 @@ def test_one_signal_hold_and_one_source_digest():
     """The sweep holds its signals with biped.outputs.SignalHold and names its code by
     biped.jit.source_digest, as write_set and Numba's cache do."""
     text = sources()
-    assert "SignalHold()" in text["sweep.py"] and "SignalHold()" in text["outputs.py"]
+    assert "SignalHold(" in text["sweep.py"] and "SignalHold(" in text["outputs.py"]
     assert "source_digest()" in text["sweep.py"] and "source_digest()" in text["jit.py"]
     assert not re.search(r"hashlib|sha256", text["sweep.py"])
 
