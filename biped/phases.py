@@ -26,6 +26,7 @@ def over_step_bound(steps):
     ``too-many-steps`` before any step; a sweep whose longest jump is one is refused before any work."""
     return 3 * steps > MAX_STEPS
 
+
 #: Largest residual of the joint constraints (eqs. 1-9) a jump may have, m (MODEL.md: 1e-9 at every step).
 RESIDUAL_TOLERANCE = 1e-9
 
