@@ -229,6 +229,8 @@ def test_the_step_bound_is_the_single_jumps():
     """The sweep refuses a range exactly when its longest jump would fail as too-many-steps in the kernel
     and in the single path: the count is biped.kernel.planned_steps, the bound biped.phases'."""
     dt = 1e-4
+    simulate_batch(Parameters(), Ts=[0.2])  # compiled (or loaded) before anything is timed
+    simulate(Parameters())
     for name in ("paper", "zero-force"):
         end = 1.0 if name == "paper" else -1.0
         # the largest Ts (to 0.1 ms, below 10 s) whose jump stays within the bound, and the next one
