@@ -38,7 +38,10 @@ Guarantee. An exception during step 2 (a full disk: ``ENOSPC``, a writer's error
 or SIGHUP during step 2 removes the staging folder and leaves the old set untouched (for SIGTERM and
 SIGHUP only where their handler is the default one and the write runs in the main thread; the signal
 is then delivered again after the clean-up, so the process still ends as the signal says). SIGINT,
-SIGTERM and SIGHUP arriving during steps 3-4 are held until the new set is complete, then delivered.
+SIGTERM and SIGHUP arriving during steps 3-4 are held until the new set is complete, then delivered;
+arriving during the check (its probe file), while the folders are made, the staging folder is created
+or step 1's roll-forward runs, they are held until that is done, then act as in step 2
+(:class:`SignalHold`).
 
 Limits, honestly. POSIX renames are atomic one at a time, not three at a time. A SIGKILL (or a
 power cut) during step 4, a window of a few renames, leaves some new and some old files visible
@@ -165,7 +168,13 @@ def _existing_base(folder: Path) -> Path:
 
 
 def _probe(folder: Path, where: Path, create_folder: bool) -> None:
-    """Create and remove a file (and a folder, if ``folder`` is to be created) in ``where``."""
+    """Create and remove a file (and a folder, if ``folder`` is to be created) in ``where``; a signal waits
+    until they are removed (:class:`SignalHold`, where no enclosing hold has the signals)."""
+    with SignalHold(deferred=True):
+        _probe_now(folder, where, create_folder)
+
+
+def _probe_now(folder: Path, where: Path, create_folder: bool) -> None:
     try:
         if create_folder:
             probe = tempfile.mkdtemp(prefix=_PROBE_PREFIX, dir=where)
@@ -268,42 +277,51 @@ def write_set(folder, files: Mapping[str, Callable[[Path], object]], remove: Ite
     """
     names = list(files)
     remove = [name for name in remove if name not in files]
-    folder = check_output(folder, names + remove)
-    created = _make_folders(folder)
-    with _Signals() as signals, _locked(folder, exclusive=True):
-        signals.defer()  # a roll-forward of a killed writer's set is finished before any signal acts
-        _recover_locked(folder)
-        signals.arm()
+    # deferred: the check's probe, the folders made and a killed writer's roll-forward finish before a signal acts
+    with SignalHold(deferred=True) as signals:
+        folder = check_output(folder, names + remove)
+        created = _make_folders(folder)
+        with _locked(folder, exclusive=True):
+            _recover_locked(folder)
+            return _stage_and_commit(folder, files, names, remove, created, signals)
+
+
+def _stage_and_commit(folder: Path, files, names: list, remove: list, created: list, signals: SignalHold):
+    """Steps 2-4 of :func:`write_set`, under its lock and its :class:`SignalHold` (deferred on entry)."""
+    staging, made = None, []
+    try:
         for name in names:  # again, under the lock: a folder or fifo made since is never replaced
             _check_name(folder, name, 1 << 30, 1 << 30)
-        staging = Path(tempfile.mkdtemp(prefix=STAGING_PREFIX, dir=folder))
-        made = []
-        try:
-            for name in names:
-                staged = staging / name
-                staged.parent.mkdir(parents=True, exist_ok=True)
-                files[name](staged)
-                if not staged.is_file():
-                    raise OutputError(staged, "the writer made no file")
-                _fsync_file(staged)
-                parent = (folder / name).parent
-                if not parent.exists():
-                    made += _make_folders(parent)
-            signals.defer()  # from here on the new set is committed whole before any signal acts
-            journal = {"staging": staging.name, "files": names, "remove": remove}
-            if len(names) + len(remove) > 1:  # one rename is atomic by itself: no journal needed
-                _fsync_tree(staging)
-                _write_journal(folder, journal)
-            _roll_forward(folder, journal)
-        except BaseException:
-            signals.defer()
-            if (folder / JOURNAL).exists():  # a rename failed mid-commit: the journal completes it later
-                raise
-            shutil.rmtree(staging, ignore_errors=True)
-            for path in reversed(made + created):
-                with contextlib.suppress(OSError):
-                    path.rmdir()
+        staging = Path(tempfile.mkdtemp(prefix=STAGING_PREFIX, dir=folder))  # deferred: never made but unknown
+        signals.arm()  # a signal held so far acts now; the staging and the folders made go with it
+        for name in names:
+            staged = staging / name
+            staged.parent.mkdir(parents=True, exist_ok=True)
+            files[name](staged)
+            if not staged.is_file():
+                raise OutputError(staged, "the writer made no file")
+            _fsync_file(staged)
+            parent = (folder / name).parent
+            if not parent.exists():
+                signals.defer()  # each folder it makes is in ``made`` before a signal acts
+                made += _make_folders(parent)
+                signals.arm()
+        signals.defer()  # from here on the new set is committed whole before any signal acts
+        journal = {"staging": staging.name, "files": names, "remove": remove}
+        if len(names) + len(remove) > 1:  # one rename is atomic by itself: no journal needed
+            _fsync_tree(staging)
+            _write_journal(folder, journal)
+        _roll_forward(folder, journal)
+    except BaseException:
+        signals.defer()
+        if (folder / JOURNAL).exists():  # a rename failed mid-commit: the journal completes it later
             raise
+        if staging is not None:
+            shutil.rmtree(staging, ignore_errors=True)
+        for path in reversed(made + created):
+            with contextlib.suppress(OSError):
+                path.rmdir()
+        raise
     return [folder / name for name in names]
 
 
@@ -428,27 +446,46 @@ def _locked(folder: Path, exclusive: bool):
         os.close(fd)  # releases the lock
 
 
-class _Interrupted(BaseException):
+class Interrupted(KeyboardInterrupt):
+    """SIGINT, SIGTERM or SIGHUP arrived while a :class:`SignalHold` was armed; ``signum`` says which."""
+
     def __init__(self, signum: int):
-        super().__init__(signum)
+        super().__init__(signal.Signals(signum).name)
         self.signum = signum
 
 
-class _Signals:
-    """SIGINT, SIGTERM and SIGHUP during a write: abort the staging, or hold them during the commit.
+class SignalHold:
+    """SIGINT, SIGTERM and SIGHUP inside a ``with`` block: :class:`Interrupted` while armed, held while deferred.
 
-    Only in the main thread (Python's rule for signal handlers), and SIGTERM/SIGHUP only where their
-    handler is the default one. On exit the old handlers come back and a held signal is raised again.
+    :func:`write_set` arms it while it stages (a stop aborts the staging) and defers during the commit;
+    :func:`biped.sweep.main` arms it while the chunks run (a stop cancels them) and defers during the final
+    write. The first signal raises :class:`Interrupted` and defers the rest (one stop is enough: the
+    clean-up it starts is not interrupted again); a signal that comes while deferred waits in
+    ``pending``, and ``requested`` keeps the first signal that came at all (for a caller whose code may
+    swallow the exception). A flag, not a signal mask: a mask is per thread, and the kernel hands a
+    process's signal to any thread that does not block it (NumPy's, Dask's), whose C handler still wakes
+    the main thread, where Python runs the handler.
+
+    Taken only in the main thread (Python's rule for signal handlers) and only where the signal's handler
+    is the default one (``SIG_DFL``, Python's KeyboardInterrupt): an ignored signal (``nohup``) stays
+    ignored, and an enclosing hold keeps the signals it took, so holds nest. On exit the old handlers come
+    back and a pending signal is delivered again (``signal.raise_signal``): the old handler acts
+    (KeyboardInterrupt, or the end of the process as the signal says), unless :meth:`handled` was called.
     """
 
-    def __init__(self):
+    SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+
+    def __init__(self, deferred: bool = False):
+        """``deferred``: start deferred (no moment between taking the signals and :meth:`defer`)."""
         self.previous = {}
         self.pending = None
-        self.deferring = False
+        self.requested = None
+        self.deferring = deferred
+        self.dropping = False
 
     def __enter__(self):
         if threading.current_thread() is threading.main_thread():
-            for signum in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+            for signum in self.SIGNALS:
                 handler = signal.getsignal(signum)
                 if handler in (signal.SIG_DFL, signal.default_int_handler):
                     self.previous[signum] = handler
@@ -456,28 +493,36 @@ class _Signals:
         return self
 
     def _handle(self, signum, frame):
+        self.requested = self.requested or signum
+        if self.dropping:
+            return
         if self.deferring:
             self.pending = self.pending or signum
         else:
             self.deferring = True
             self.pending = signum
-            raise _Interrupted(signum)
+            raise Interrupted(signum)
 
     def defer(self):
+        """Signals wait in ``pending`` from now on."""
         self.deferring = True
 
     def arm(self):
-        """Signals abort the write again; one that came while deferred acts now."""
+        """Signals raise :class:`Interrupted` again; one that came while deferred raises it now."""
         self.deferring = False
         if self.pending is not None:
             self.deferring = True
-            raise _Interrupted(self.pending)
+            raise Interrupted(self.pending)
+
+    def handled(self):
+        """The caller has acted on the stop (its exit status says which): a pending signal is forgotten, later
+        ones are dropped, and nothing is delivered again on exit."""
+        self.pending, self.dropping = None, True
 
     def __exit__(self, kind, value, traceback):
         for signum, handler in self.previous.items():
             signal.signal(signum, handler)
         if self.pending is not None:
-            signal.raise_signal(self.pending)  # the old handler acts now: KeyboardInterrupt, or the end
-        if isinstance(value, _Interrupted):  # an old handler that returned: the write was still aborted
-            raise KeyboardInterrupt from None
-        return False
+            signum, self.pending = self.pending, None
+            signal.raise_signal(signum)  # the old handler acts now: KeyboardInterrupt, or the end
+        return False  # an Interrupted that got here goes on as the KeyboardInterrupt it is
