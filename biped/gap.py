@@ -55,10 +55,15 @@ class GapPolynomials:
         return _evaluate(self.ay, tau, derivative)
 
 
+def flight_time(vy0, g):
+    """Tf = 2 vy0 / g, s (MODEL.md): the ballistic CoM (eq. 16) back at its takeoff height; floats or arrays."""
+    return 2.0 * vy0 / g
+
+
 def coefficients(d0x, d0y, vx0, vy0, g, kappa_x, kappa_y):
     """The closed form: ``(Tf, bx0..bx4, ay0..ay5)``, floats or arrays (plain arithmetic, compiled by
     :mod:`biped.kernel` too). Tf = 2 vy0 / g, s; coefficients in ascending powers of tau."""
-    Tf = 2.0 * vy0 / g
+    Tf = flight_time(vy0, g)
     return (
         Tf,
         d0x,

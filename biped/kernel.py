@@ -45,11 +45,13 @@ vertical_velocity = jit(profiles.vertical_velocity)
 stance_steps = jit(profiles.stance_steps)
 stance_time = jit(profiles.stance_time)
 gap_coefficients = jit(_gap.coefficients)
+flight_time = jit(_gap.flight_time)
 horner = jit(_gap.horner)
 flight_steps = jit(phases.flight_steps)
 project_rates = jit(phases.project_rates)
 ballistic_com = jit(phases.ballistic_com)
 step_doubling = jit(phases.step_doubling)
+over_step_bound = jit(phases.over_step_bound)
 out_of_reach = jit(phases.out_of_reach)
 summarize = _summary.summarize
 
@@ -124,7 +126,7 @@ def planned_steps(Ts, end, dt, g):
     integral; the integrated one agrees to 1e-6 or the jump fails as unreachable-stance)."""
     n1, n2 = stance_steps(Ts, dt)
     vy = vertical_velocity(Ts, Ts, g, end)
-    nf = flight_steps(max(2.0 * vy / g, 0.0), dt) + 1  # + 1: the integrated Tf may round up
+    nf = flight_steps(max(flight_time(vy, g), 0.0), dt) + 1  # + 1: the integrated Tf may round up
     return n1 + n2 + nf
 
 
@@ -293,7 +295,7 @@ def solve(phi, Ts, kappa_x, kappa_y, end, dt, tol, c, chain, lengths, masses, in
     g = c[12]
     steps = planned_steps(Ts, end, dt, g)
     info[8] = 0.0
-    if 3 * steps > phases.MAX_STEPS:
+    if over_step_bound(steps):
         info[0], info[1], info[3] = TOO_MANY_STEPS, 0.0, dt
         empty = np.empty((0, 12))
         return info, np.full(len(_summary.OUTCOMES), np.nan), error, np.empty(0), empty, empty.copy(), empty.copy()

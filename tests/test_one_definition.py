@@ -36,13 +36,6 @@ FORMULAS = {
         ("outputs.py", r"signal\.signal\([\w.]+, (?!signal\.SIG_IGN\))|signal\.raise_signal\("),
 }
 
-#: Restatements still in a file this branch may not edit, each to go when its owner's rewrite calls the one
-#: definition (biped/kernel.py: its planned_steps and solve); the equality below then fails, so the entry
-#: goes with them and the formula is held to one file.
-STILL_RESTATED = {
-    "planned flight time Tf = 2 vy0 / g": {"kernel.py"},
-    "the step bound: 3 x the steps at dt (dt and dt/2) against MAX_STEPS": {"kernel.py"},
-}
 
 
 def sources():
@@ -53,7 +46,7 @@ def sources():
 def test_written_once(formula):
     module, pattern = FORMULAS[formula]
     found = {name for name, text in sources().items() if re.search(pattern, text, re.MULTILINE)}
-    assert found == {module} | STILL_RESTATED.get(formula, set()), f"{formula}: found in {sorted(found)}"
+    assert found == {module}, f"{formula}: found in {sorted(found)}"
 
 
 def test_one_bound_on_steps_and_one_count():
