@@ -17,6 +17,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numba.extending import register_jitable
 
 
 @dataclass(frozen=True)
@@ -55,6 +56,7 @@ class GapPolynomials:
         return _evaluate(self.ay, tau, derivative)
 
 
+@register_jitable  # plain Python as it is, and callable from coefficients compiled by biped.kernel
 def flight_time(vy0, g):
     """Tf = 2 vy0 / g, s (MODEL.md): the ballistic CoM (eq. 16) back at its takeoff height; floats or arrays."""
     return 2.0 * vy0 / g
