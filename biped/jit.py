@@ -7,33 +7,23 @@ live in the modules named for them (``profiles``, ``gap``, ``phases``, ``linear_
 ``generated``) and :mod:`biped.kernel` compiles them.
 
 Numba's cache notices a change of a function's own file but not of the functions it calls from other
-files, so the cache directory is named by a hash of every source file of the package: editing any of
-them starts a fresh cache (``$BIPED_NUMBA_CACHE``, default ``~/.cache/biped-numba``, holds one directory
-per version).
+files, so the cache directory is named by a hash of the modules with compiled code and of every module
+they import (:func:`biped.sources.compiled_digest`): editing one of them starts a fresh cache, editing
+a module outside them (figures, landing, notebooks' helpers) keeps it (``$BIPED_NUMBA_CACHE``, default
+``~/.cache/biped-numba``, holds one directory per version).
 """
 
 from __future__ import annotations
 
-import hashlib
 import os
 from pathlib import Path
 
-_PACKAGE = Path(__file__).resolve().parent
-
-
-def source_digest() -> str:
-    """SHA-256 (hex) of every source file of the ``biped`` package, each by its path in the package and its
-    bytes: equal for two checkouts only if their code is the same. It names the cache directory here and
-    is what :func:`biped.sweep.check_workers` compares across a cluster's workers."""
-    digest = hashlib.sha256()
-    for path in sorted(_PACKAGE.rglob("*.py")):
-        digest.update(path.relative_to(_PACKAGE).as_posix().encode() + b"\0" + path.read_bytes())
-    return digest.hexdigest()
+from .sources import compiled_digest
 
 
 def _cache_dir() -> str:
     root = Path(os.environ.get("BIPED_NUMBA_CACHE", Path.home() / ".cache" / "biped-numba"))
-    return str(root / source_digest()[:16])
+    return str(root / compiled_digest()[:16])
 
 
 os.environ.setdefault("NUMBA_CACHE_DIR", _cache_dir())

@@ -473,12 +473,12 @@ def connect(scheduler: str, workers: int | None):
 
 
 def code_identity() -> dict[str, str]:
-    """The code a jump's numbers depend on: ``biped`` (:func:`biped.jit.source_digest`, every source file
+    """The code a jump's numbers depend on: ``biped`` (:func:`biped.sources.source_digest`, every source file
     of the package), NumPy's and Numba's versions. Equal on two machines only if they simulate alike
     (checked for every worker of a cluster before any work) and written into the sweep's ``meta``."""
     import numba
 
-    from .jit import source_digest
+    from .sources import source_digest
 
     return {"biped": source_digest(), "numpy": np.__version__, "numba": numba.__version__}
 

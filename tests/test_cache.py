@@ -4,7 +4,8 @@ code a computation depends on (also the build graph's reading, tools/notebook_de
 import subprocess
 import sys
 
-from biped.cache import ROOT, cached, fingerprint, module_files
+from biped.cache import cached, fingerprint
+from biped.sources import ROOT, module_files
 
 
 def test_a_stored_value_is_used_until_its_inputs_change(tmp_path):
@@ -38,3 +39,18 @@ def test_notebook_dependencies_are_what_each_notebook_imports():
     assert "biped/inverse_problem.py" in deps["DEPS_06_obstacle_jump"]
     assert "biped/inverse_problem.py" not in deps["DEPS_03_flight_and_jump"]
     assert "biped/batch.py" in deps["DEPS_05_jump_map"] and "biped/animation.py" in deps["DEPS_03_flight_and_jump"]
+
+
+def test_numba_cache_is_named_by_the_compiled_code_and_what_it_imports():
+    """biped.jit's cache directory hashes the modules with compiled code and every module they import
+    (what compiled code can call), and nothing else: editing figures or the landing keeps the cache."""
+    from biped import sources
+
+    compiled = set(sources.compiled_modules())
+    assert {"biped.kernel", "biped.summary", "biped.samples", "biped.linear_systems", "biped.gap"} <= compiled
+    files = {p.relative_to(ROOT).as_posix() for p in module_files(sorted(compiled))}
+    assert {"biped/generated/compact.py", "biped/profiles.py", "biped/phases.py", "biped/jit.py"} <= files
+    assert not files & {"biped/figures.py", "biped/landing.py", "biped/animation.py", "biped/jump.py"}
+    for path in (ROOT / "biped").rglob("*.py"):  # every module that compiles code is in the hash
+        if "= jit(" in path.read_text() or "@jit" in path.read_text():
+            assert path.relative_to(ROOT).as_posix() in files, path

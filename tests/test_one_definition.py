@@ -30,7 +30,7 @@ FORMULAS = {
     "planned flight time Tf = 2 vy0 / g": ("gap.py", r"2\.0 \* (\w+|\w+\([^()]*\)) / (params\.)?g\b"),
     "the step bound: 3 x the steps at dt (dt and dt/2) against MAX_STEPS":
         ("phases.py", r"3 \* (\w+|\w+\([^()]*\)) > (phases\.)?MAX_STEPS"),
-    "hash of the package's sources (Numba's cache, the sweep's workers)": ("jit.py", r"rglob\(\"\*\.py\"\)"),
+    "hash of the package's sources (Numba's cache, the sweep's workers)": ("sources.py", r"rglob\(\"\*\.py\"\)"),
     "exception of a held signal": ("outputs.py", r"^class \w+\((KeyboardInterrupt|BaseException)\)"),
     "signal handlers put in place and back (the hold)":
         ("outputs.py", r"signal\.signal\([\w.]+, (?!signal\.SIG_IGN\))|signal\.raise_signal\("),
@@ -64,10 +64,11 @@ def test_one_bound_on_steps_and_one_count():
 
 def test_one_signal_hold_and_one_source_digest():
     """The sweep holds its signals with biped.outputs.SignalHold and names its code by
-    biped.jit.source_digest, as write_set and Numba's cache do."""
+    biped.sources.source_digest; Numba's cache and the stored results hash sources with biped.sources too."""
     text = sources()
     assert "SignalHold(" in text["sweep.py"] and "SignalHold(" in text["outputs.py"]
-    assert "source_digest()" in text["sweep.py"] and "source_digest()" in text["jit.py"]
+    assert "source_digest()" in text["sweep.py"] and "compiled_digest()" in text["jit.py"]
+    assert "files_digest(" in text["cache.py"]
     assert not re.search(r"hashlib|sha256", text["sweep.py"])
 
 

@@ -20,7 +20,7 @@ from biped import kernel, phases
 from biped import sweep as sweep_module
 from biped.batch import simulate_batch
 from biped.errors import JumpError
-from biped.jit import source_digest
+from biped.sources import source_digest
 from biped.summary import OUTCOMES
 from biped.cli import main
 from biped.jump import simulate
@@ -150,7 +150,7 @@ def test_workers_with_another_biped_are_refused_before_any_work():
             return {"workers": {w: {"memory_limit": 10_000_000} for w in self.digests}}
 
     mine = sweep_module.code_identity()
-    assert mine["biped"] == source_digest()  # the Numba cache's digest: one function (biped.jit)
+    assert mine["biped"] == source_digest()  # one function (biped.sources)
     sweep_module.check_workers(Cluster({"tcp://a:1": mine}))
     for other in ({**mine, "biped": "0" * 64}, {**mine, "numpy": "1.0"}, {**mine, "numba": "0.1"}):
         with pytest.raises(ValueError, match=r"--scheduler: 1 of 2 workers \(first tcp://b:1\) run another biped"):

@@ -20,7 +20,7 @@ import nbformat
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
-from biped.cache import imported, module_files  # noqa: E402  (the same reading of imports as the cache's)
+from biped.sources import imported, module_files  # noqa: E402  (the same reading of imports as the cache's)
 
 
 def notebook_imports(notebook: Path) -> set[str]:
