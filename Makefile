@@ -88,6 +88,11 @@ FORCE:
 $(MATHJAX): $(STAMP) tools/copy_mathjax.py
 	@$(PY) tools/copy_mathjax.py $(REPORTS)/mathjax
 
+# The model in our own words beside the pages: the derivation's link [MODEL.md](../MODEL.md) resolves from
+# reports/html/ as it does from notebooks/, also when the reports folder is moved or zipped.
+$(REPORTS)/MODEL.md: MODEL.md
+	@mkdir -p $(REPORTS) && cp $< $@
+
 $(REPORTS)/results.json $(REPORTS)/index.html &: $(EXECUTED) $(BUILD)/html.stamp $(BUILD)/runs.txt biped/reports.py
 	@$(PY) -m biped.reports $(REPORTS)
 
@@ -98,12 +103,12 @@ reports: $(STAMP)
 	@$(MAKE) --no-print-directory -j$(JOBS) reports-build
 
 .PHONY: reports-build
-reports-build: $(REPORTS)/index.html
+reports-build: $(REPORTS)/index.html $(REPORTS)/MODEL.md
 
 clean:
 	rm -rf reports/notebooks reports/html reports/figures reports/data reports/recordings reports/runs \
 	       reports/results.json reports/index.html reports/bench.json reports/.build \
-	       reports/mathjax reports/animations
+	       reports/mathjax reports/animations reports/MODEL.md
 
 distclean: clean
 	rm -rf $(VENV)

@@ -7,7 +7,11 @@ two modules that differ only in where ``sin`` and ``cos`` come from:
 - ``biped/generated/scalar.py`` (``math``): one configuration, Python floats, the single-jump path;
 - ``biped/generated/batched.py`` (``numpy``): arguments may be arrays of shape (N,), for whole trajectories;
 
-and :mod:`biped.kernel` compiles the scalar ones (Numba) into the engine.
+- ``biped/generated/compact.py``: the three reduced systems again, each entry reduced modulo
+  sin^2 + cos^2 = 1 and collected by the coefficients that depend only on the robot (printed once, in
+  ``reduced_constants``), taking the angles' sines and cosines as arguments;
+
+and :mod:`biped.kernel` compiles the compact ones (Numba) into the engine.
 
 Every function returns the flat tuple ``(A00, A01, ..., A(n-1)(n-1), b0, ..., b(n-1))`` of A x = b,
 row by row; an entry that is a constant is a plain number, which broadcasts.

@@ -31,6 +31,7 @@ def case(request):
 
 
 # -- notebooks run headless, once per test session, with smoke parameters ----------------------------
+import shutil  # noqa: E402
 import subprocess  # noqa: E402
 import sys  # noqa: E402
 from pathlib import Path  # noqa: E402
@@ -68,6 +69,7 @@ def smoke_reports(tmp_path_factory):
         result = run_notebook(notebook, parameters, reports, run_file.stem)
         assert result.returncode == 0, f"{notebook.name} ({run_file.stem}) failed:\n{result.stderr[-3000:]}"
     copy(reports / "mathjax")
+    shutil.copy(ROOT / "MODEL.md", reports / "MODEL.md")  # as the Makefile's reports/MODEL.md rule
     for executed in sorted((reports / "notebooks").glob("*.ipynb")):
         convert(executed, reports / "html" / f"{executed.stem}.html")
     build(reports)

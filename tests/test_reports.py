@@ -191,3 +191,22 @@ def test_front_page_renders_dynamics_and_landing_when_present(tmp_path):
     assert "executable to touchdown and fall after it" in page and "the landing-aware jump stands" in page
     bare = index_page(tmp_path, {"runs": {"config1": jump()}})
     assert "id='dynamics'" not in bare and "Verdict" not in bare
+
+
+def test_every_relative_link_of_the_pages_resolves_in_the_reports_folder(smoke_reports):
+    """A reader offline (or with the reports folder moved or zipped) follows every relative link of every
+    page: the derivation's [MODEL.md](../MODEL.md) finds reports/MODEL.md, the Makefile's copy."""
+    import re
+
+    pages = sorted((smoke_reports / "html").glob("*.html")) + [smoke_reports / "index.html"]
+    checked = 0
+    for page in pages:
+        for link in re.findall(r'(?:href|src)="([^"#?]+)[^"]*"', page.read_text()):
+            if re.match(r"[a-z]+:", link) or link.startswith("/"):
+                continue
+            target = (page.parent / link).resolve()
+            assert target.exists(), f"{page.name}: {link} does not resolve"
+            assert smoke_reports.resolve() in target.parents, f"{page.name}: {link} leaves the reports folder"
+            checked += 1
+    assert checked >= 10  # the smoke build has 18
+    assert "../MODEL.md" in (smoke_reports / "html" / "derivation.html").read_text()
