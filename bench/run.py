@@ -103,8 +103,7 @@ def solve_ivp_jump(params: Parameters, method: str, tol: float) -> tuple[dict, i
         x = solution.y[:, -1]
     q, qd, qdd = np.zeros((1, 12)), np.zeros((1, 12)), np.zeros((1, 12))
     s, co = kernel._trig(x[0], x[1], x[2])
-    kernel._fill(q, qd, qdd, 0, x[0], x[1], x[2], s, co, x[3], x[4], x[5], 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
-                 0.0, chain)
+    kernel._fill(q, qd, qdd, 0, x[0], x[1], x[2], s, co, x[3], x[4], x[5], 0.0, 0.0, 0.0, chain)
     m = masses.sum()
     ox, oy = q[0, [0, 3, 6, 9]] @ masses / m, q[0, [1, 4, 7, 10]] @ masses / m
     vx, vy = qd[0, [0, 3, 6, 9]] @ masses / m, qd[0, [1, 4, 7, 10]] @ masses / m
@@ -125,7 +124,7 @@ def solve_ivp_jump(params: Parameters, method: str, tol: float) -> tuple[dict, i
     if solution.status != 0:
         raise JumpError(solution.message, "flight", Ts)
     th = solution.y[:, -1]
-    kernel._fill(q, qd, qdd, 0, th[0], th[1], th[2], *kernel._trig(th[0], th[1], th[2]), *[0.0] * 12, chain)
+    kernel._fill(q, qd, qdd, 0, th[0], th[1], th[2], *kernel._trig(th[0], th[1], th[2]), *[0.0] * 6, chain)
     landing_offset = q[0, [0, 3, 6, 9]] @ masses / m
     return {"takeoff_com_x": ox, "takeoff_com_y": oy, "takeoff_com_velocity_x": vx, "takeoff_com_velocity_y": vy,
             "flight_time": Tf, "foot_horizontal_distance": ox + vx * Tf - landing_offset}, calls

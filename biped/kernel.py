@@ -72,17 +72,17 @@ def _trig(th0, th1, th2):
 
 
 @jit
-def _fill(q, qd, qdd, k, th0, th1, th2, s, c, w0, w1, w2, a0, a1, a2, ax, ay, vx, vy, gx, gy, chain):
+def _fill(q, qd, qdd, k, th0, th1, th2, s, c, w0, w1, w2, a0, a1, a2, chain):
     """Sample k of the body coordinates (MODEL.md order) from the angles (with their sines ``s`` and
-    cosines ``c``), their rates and accelerations and the ankle's position (ax, ay), velocity (vx, vy)
-    and acceleration (gx, gy) (kinematics.py's body_coordinates / velocities / accelerations, one row)."""
+    cosines ``c``), their rates and accelerations, the ankle at rest at the origin (kinematics.py's
+    body_coordinates / velocities / accelerations, one row; :func:`_shift` moves it with the ankle)."""
     w = (w0, w1, w2)
     a = (a0, a1, a2)
-    q[k, 0], q[k, 1], q[k, 2] = ax, ay, 0.0
-    qd[k, 0], qd[k, 1], qd[k, 2] = vx, vy, 0.0
-    qdd[k, 0], qdd[k, 1], qdd[k, 2] = gx, gy, 0.0
+    q[k, 0], q[k, 1], q[k, 2] = 0.0, 0.0, 0.0
+    qd[k, 0], qd[k, 1], qd[k, 2] = 0.0, 0.0, 0.0
+    qdd[k, 0], qdd[k, 1], qdd[k, 2] = 0.0, 0.0, 0.0
     for i in range(3):
-        x, y, xd, yd, xdd, ydd = ax, ay, vx, vy, gx, gy
+        x, y, xd, yd, xdd, ydd = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
         for j in range(i + 1):
             L = chain[i, j]
             x += L * c[j]
@@ -154,7 +154,7 @@ def integrate(phi1, phi2, phi3, Ts, kappa_x, kappa_y, end, dt, c, chain, masses,
         a0, a1, a2, cond = _stance_rates(s, co, w0, w1, w2, tj, Ts, g, end, kc)
         if not cond < MAX_CONDITION:
             return SINGULAR_STANCE, tj, cond, j, j
-        _fill(q, qd, qdd, j, th0, th1, th2, s, co, w0, w1, w2, a0, a1, a2, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, chain)
+        _fill(q, qd, qdd, j, th0, th1, th2, s, co, w0, w1, w2, a0, a1, a2, chain)
         if j == ns:
             break
         t1 = stance_time(j + 1, Ts, n1, n2)
@@ -222,8 +222,7 @@ def integrate(phi1, phi2, phi3, Ts, kappa_x, kappa_y, end, dt, c, chain, masses,
                 return SINGULAR_FLIGHT, Ts + tau, cond, k, ns + j
             row = ns + j
             t[row] = Ts + tau
-            _fill(q, qd, qdd, row, th0, th1, th2, s, co, w0, w1, w2, a0, a1, a2, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
-                  chain)
+            _fill(q, qd, qdd, row, th0, th1, th2, s, co, w0, w1, w2, a0, a1, a2, chain)
             bx, by = (masses[1] * q[row, 3] + masses[2] * q[row, 6] + masses[3] * q[row, 9]) / m, \
                 (masses[1] * q[row, 4] + masses[2] * q[row, 7] + masses[3] * q[row, 10]) / m
             cx, cy, cvx, cvy = ballistic_com(tau, ox, oy, vx0, vy0, g)

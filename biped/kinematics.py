@@ -6,6 +6,8 @@ samples: arrays of shape (N, 12) in MODEL.md's order, (N, 3) for the joint angle
 
 from __future__ import annotations
 
+from functools import cached_property
+
 import numpy as np
 
 from . import samples
@@ -76,6 +78,21 @@ def centre_of_mass(q, params: Parameters) -> np.ndarray:
     """(x_cm, y_cm), m, (N, 2), from q (N, 12); also CoM velocity from qd, acceleration from qdd."""
     q = np.atleast_2d(q)
     return np.stack([q[:, X] @ params.masses, q[:, Y] @ params.masses], axis=1) / params.total_mass
+
+
+class CentreOfMassSamples:
+    """The CoM per sample of a result type with body coordinates ``q``, ``qd`` (N, 12) and ``params``
+    (:class:`biped.trajectory.Trajectory`, the MuJoCo replay's states)."""
+
+    @cached_property
+    def com(self) -> np.ndarray:
+        """CoM position (x_cm, y_cm), m, (N, 2)."""
+        return centre_of_mass(self.q, self.params)
+
+    @cached_property
+    def com_velocity(self) -> np.ndarray:
+        """CoM velocity, m/s, (N, 2)."""
+        return centre_of_mass(self.qd, self.params)
 
 
 def joint_points(q, params: Parameters) -> dict[str, np.ndarray]:

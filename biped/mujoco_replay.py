@@ -29,13 +29,12 @@ Times in s, lengths in m, angles in rad, forces in N, torques in N m.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from functools import cached_property
 
 import mujoco
 import numpy as np
 
 from .inverse_dynamics import JOINTS, joint_loads
-from .kinematics import PHI, X, Y, centre_of_mass
+from .kinematics import PHI, X, Y, CentreOfMassSamples
 from .mjcf import Robot, body_state, build, generalized, non_foot_floor_contacts, set_servo_gains
 from .trajectory import FLIGHT, Trajectory
 
@@ -165,7 +164,7 @@ def static_torques(robot: Robot, qpos) -> np.ndarray:
 
 # -- forward replay -----------------------------------------------------------------------------------
 @dataclass(frozen=True, eq=False)
-class Replay:
+class Replay(CentreOfMassSamples):
     """A MuJoCo run of a jump, sampled at the start of every MuJoCo step and at its end.
 
     t : (M,) s.  q, qd : (M, 12), MODEL.md's body coordinates and rates (m, rad; m/s, rad/s).
@@ -194,14 +193,7 @@ class Replay:
     contact_links: tuple = field(default=())
     diverged_at: float | None = None
 
-    @cached_property
-    def com(self) -> np.ndarray:
-        """CoM (x, y), m, (M, 2)."""
-        return centre_of_mass(self.q, self.params)
-
-    @cached_property
-    def com_velocity(self) -> np.ndarray:
-        return centre_of_mass(self.qd, self.params)
+    # com, com_velocity: CentreOfMassSamples
 
     @property
     def lift_index(self) -> int | None:

@@ -9,7 +9,7 @@ import numpy as np
 
 from . import summary as _summary
 from .gap import GapPolynomials
-from .kinematics import centre_of_mass, joint_constraint_residuals, joint_points
+from .kinematics import CentreOfMassSamples, centre_of_mass, joint_constraint_residuals, joint_points
 from .momentum import centroidal_angular_momentum
 from .parameters import Parameters
 from .phases import ballistic_com, planned_foot
@@ -21,7 +21,7 @@ LANDING = 2  # the landing phase of biped.landing, after touchdown
 
 
 @dataclass(frozen=True, eq=False)
-class Trajectory:
+class Trajectory(CentreOfMassSamples):
     """One jump, stance then flight, sampled at every RK4 step.
 
     Attributes
@@ -106,16 +106,7 @@ class Trajectory:
         return self.t[self.takeoff_index:self.touchdown_index + 1] - self.t[self.takeoff_index]
 
     # -- derived quantities -------------------------------------------------------------------
-    @cached_property
-    def com(self) -> np.ndarray:
-        """CoM position (x_cm, y_cm), m, (N, 2)."""
-        return centre_of_mass(self.q, self.params)
-
-    @cached_property
-    def com_velocity(self) -> np.ndarray:
-        """CoM velocity, m/s, (N, 2)."""
-        return centre_of_mass(self.qd, self.params)
-
+    # com, com_velocity: CentreOfMassSamples
     @cached_property
     def com_acceleration(self) -> np.ndarray:
         """CoM acceleration, m/s^2, (N, 2)."""
