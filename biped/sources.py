@@ -53,12 +53,17 @@ def module_files(names) -> set[Path]:
         if path is None or path in files:
             continue
         files.add(path)
-        module = ".".join(path.relative_to(ROOT).with_suffix("").parts).removesuffix(".__init__")
+        module = module_name(path)
         package = module if path.name == "__init__.py" else module.rsplit(".", 1)[0]
         todo.extend(imported(ast.parse(path.read_text()), package))
         parts = package.split(".")
         todo.extend(".".join(parts[:k]) for k in range(1, len(parts) + 1))  # packages run their __init__
     return files
+
+
+def module_name(path: Path) -> str:
+    """A source file of the repository -> its module's name (``biped/x/__init__.py`` -> ``biped.x``)."""
+    return ".".join(path.relative_to(ROOT).with_suffix("").parts).removesuffix(".__init__")
 
 
 def files_digest(files) -> str:
@@ -84,7 +89,7 @@ def compiled_modules() -> list[str]:
     names = []
     for path in sorted((ROOT / "biped").rglob("*.py")):
         if COMPILED.search(path.read_text()):
-            names.append(".".join(path.relative_to(ROOT).with_suffix("").parts).removesuffix(".__init__"))
+            names.append(module_name(path))
     return names
 
 
