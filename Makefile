@@ -21,14 +21,14 @@ $(STAMP): environment.txt
 test: $(STAMP)
 	$(PY) -m pytest
 
-# Regenerate biped/generated/ from the SymPy derivation (tests check it is up to date).
+# Regenerate biped/model/generated/ from the SymPy derivation (tests check it is up to date).
 generate: $(STAMP)
-	$(PY) -m biped.codegen
+	$(PY) -m biped.model.codegen
 
 # The README's labelled schematic of the robot, docs/schematic.png and .svg, drawn from Parameters'
 # defaults (tests/test_schematic.py checks the committed files are what this draws).
 schematic: $(STAMP)
-	$(PY) -m biped.schematic docs
+	$(PY) -m biped.reports.schematic docs
 
 # --- reports ----------------------------------------------------------------------------------------
 # One papermill run per file notebooks/runs/<notebook>/<run>.yaml (the run's name is the file's name, the
@@ -60,7 +60,10 @@ ifneq ($(filter reports-build $(REPORTS)/%,$(MAKECMDGOALS)),)
 -include $(BUILD)/deps.mk
 endif
 
-$(BUILD)/deps.mk: tools/notebook_deps.py $(wildcard notebooks/*.ipynb) $(wildcard biped/*.py) | $(STAMP)
+# every module of the package, in its subpackages too
+BIPED_SOURCES := $(shell find biped -name '*.py' -not -path '*/__pycache__/*')
+
+$(BUILD)/deps.mk: tools/notebook_deps.py $(wildcard notebooks/*.ipynb) $(BIPED_SOURCES) | $(STAMP)
 	@mkdir -p $(BUILD) && $(PY) tools/notebook_deps.py notebooks > $@.tmp && mv $@.tmp $@
 
 define RUN_RULE
@@ -93,8 +96,8 @@ $(MATHJAX): $(STAMP) tools/copy_mathjax.py
 $(REPORTS)/MODEL.md: MODEL.md
 	@mkdir -p $(REPORTS) && cp $< $@
 
-$(REPORTS)/results.json $(REPORTS)/index.html &: $(EXECUTED) $(BUILD)/html.stamp $(BUILD)/runs.txt biped/reports.py
-	@$(PY) -m biped.reports $(REPORTS)
+$(REPORTS)/results.json $(REPORTS)/index.html &: $(EXECUTED) $(BUILD)/html.stamp $(BUILD)/runs.txt $(DEPS_index)
+	@$(PY) -m biped.reports.index $(REPORTS)
 
 # Every core by default (the runs are independent); `make reports JOBS=1` runs them one at a time.
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)

@@ -1,6 +1,6 @@
 """Cost of logging one jump to a Rerun recording, for ``make bench`` (the issue's bound: < 0.2 s).
 
-Only the writing is timed (``biped.recording.write_recording``: arrays, columns, blueprint, file,
+Only the writing is timed (``biped.reports.recording.write_recording``: arrays, columns, blueprint, file,
 rename); the jump is simulated once beforehand.
 """
 
@@ -14,9 +14,9 @@ from pathlib import Path
 
 def bench_recording(repeats: int = 7, config: str = "config1") -> float:
     """Median wall time, s, of writing one jump's ``.rrd`` over ``repeats`` runs (after one warm-up)."""
-    from biped.jump import simulate
-    from biped.parameters import Parameters
-    from biped.recording import write_recording
+    from biped.engine.jump import simulate
+    from biped.model.parameters import Parameters
+    from biped.reports.recording import write_recording
 
     trajectory = simulate(Parameters.configuration(config))
     with tempfile.TemporaryDirectory() as directory:

@@ -1,8 +1,8 @@
-"""The JAX prototype of the kernel (the candidate not chosen), kept runnable for the comparison in README's
-"Speed" section.
+"""The JAX prototype of the kernel (the candidate not chosen), kept runnable for the comparison in
+docs/speed.md.
 
-The same reduced jump as :func:`biped.kernel.integrate` (stance with the projection, flight with the gap
-polynomials, the generated systems of ``biped/generated/scalar.py`` evaluated with ``jax.numpy``),
+The same reduced jump as :func:`biped.engine.kernel.integrate` (stance with the projection, flight with the gap
+polynomials, the generated systems of ``biped/model/generated/scalar.py`` evaluated with ``jax.numpy``),
 ``jax.jit`` + ``jax.vmap`` in float64, the ``paper`` profile, and the step doubling of the error control
 as two runs (dt and dt/2). ``vmap`` needs one trip count for every jump, so each loop runs the largest step
 count of the batch with a zero step (h = 0) past a jump's own. Outcomes: the takeoff state and the foot's
@@ -52,9 +52,10 @@ def build(jax, params, ns_max: int, nf_max: int):
     """The jitted single jump ``jump(phi (3,), Ts, dt) -> outcomes (7,)`` with static trip counts."""
     import jax.numpy as jnp
 
-    from biped import gap, phases
+    from biped.engine import phases
+    from biped.model import gap
 
-    source = (ROOT / "biped" / "generated" / "scalar.py").read_text().replace("from math import cos, sin",
+    source = (ROOT / "biped" / "model" / "generated" / "scalar.py").read_text().replace("from math import cos, sin",
                                                                                "from jax.numpy import cos, sin")
     generated: dict = {}
     exec(compile(source, "scalar.py (jax)", "exec"), generated)
@@ -137,7 +138,7 @@ def build(jax, params, ns_max: int, nf_max: int):
 
 def step_counts(values, params, dt):
     """Largest stance and flight step counts of the batch at dt (the flight at the planned takeoff velocity)."""
-    from biped.profiles import stance_steps, vertical_velocity
+    from biped.model.profiles import stance_steps, vertical_velocity
 
     ns = max(sum(stance_steps(float(Ts), dt)) for Ts in values["Ts"])
     nf = max(math.ceil(2 * vertical_velocity(float(Ts), float(Ts), params.g, 1.0) / params.g / dt) + 1
@@ -157,7 +158,7 @@ def one_jump(cache=None):
     jax = setup(cache)
     import jax.numpy as jnp
 
-    from biped.parameters import Parameters
+    from biped.model.parameters import Parameters
 
     p = Parameters()
     values = {"Ts": [p.Ts]}
@@ -179,8 +180,8 @@ def main(argv=None) -> int:
     import jax.numpy as jnp
     import numpy as np
 
-    from biped.parameters import Parameters
-    from biped.sweep import sample
+    from biped.model.parameters import Parameters
+    from biped.analysis.sweep import sample
 
     p = Parameters()
     values = sample(args.jumps, 0)

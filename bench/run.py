@@ -1,16 +1,16 @@
 """``make bench``: the compiled kernel (one jump, 10,000 jumps), the body formulation and scipy's
 solve_ivp on the same jumps, in one run; error control on everywhere the engine runs.
 
-One process, one set of configurations (``biped.sweep.sample`` with the sweep's default ranges and a
+One process, one set of configurations (``biped.analysis.sweep.sample`` with the sweep's default ranges and a
 fixed seed). Measured:
 
-- ``kernel, one jump``: :func:`biped.jump.simulate` (reduced) on configuration 1, after its first call;
+- ``kernel, one jump``: :func:`biped.engine.jump.simulate` (reduced) on configuration 1, after its first call;
   the first call's cost in a fresh process, with an empty Numba cache (compile) and with a filled one
   (load), each in a subprocess;
-- ``kernel, batch``: :func:`biped.batch.simulate_batch` on ``--jumps`` configurations, on 1 thread and
+- ``kernel, batch``: :func:`biped.analysis.batch.simulate_batch` on ``--jumps`` configurations, on 1 thread and
   on every usable core (``numba.prange`` threads: the figure for 2 cores of one machine; the sweep's
   Dask runs one such call per task);
-- ``body formulation``: :func:`biped.jump.simulate` with ``formulation="body"`` (Python, 12 coordinates,
+- ``body formulation``: :func:`biped.engine.jump.simulate` with ``formulation="body"`` (Python, 12 coordinates,
   the cross-check) on ``--slow-jumps`` of them;
 - ``RK45``, ``DOP853``: ``scipy.integrate.solve_ivp`` on the same reduced equations (the kernel's compiled
   right-hand sides called from Python: eqs. 12-14 with the 3 x 3 solve in stance, eqs. 17-21 in flight),
@@ -46,14 +46,15 @@ sys.path.insert(0, str(ROOT))
 
 import numba  # noqa: E402
 
-from biped import kernel  # noqa: E402
-from biped.batch import simulate_batch  # noqa: E402
+from biped.engine import kernel# noqa: E402
+from biped.analysis.batch import simulate_batch  # noqa: E402
 from biped.errors import JumpError  # noqa: E402
-from biped.jump import kernel_constants, simulate  # noqa: E402
-from biped.parameters import Parameters  # noqa: E402
-from biped.profiles import CORNER, END_VALUE  # noqa: E402
-from biped.summary import OUTCOMES  # noqa: E402
-from biped.sweep import sample  # noqa: E402
+from biped.engine.jump import simulate  # noqa: E402
+from biped.engine.kernel_api import kernel_constants  # noqa: E402
+from biped.model.parameters import Parameters  # noqa: E402
+from biped.model.profiles import CORNER, END_VALUE  # noqa: E402
+from biped.engine.outcomes import OUTCOMES  # noqa: E402
+from biped.analysis.sweep import sample  # noqa: E402
 
 #: Outcomes whose differences measure accuracy (values at takeoff and landing: m, m/s, s).
 ACCURACY = ("takeoff_com_x", "takeoff_com_y", "takeoff_com_velocity_x", "takeoff_com_velocity_y", "flight_time",
@@ -67,7 +68,7 @@ def jump_parameters(values: dict, k: int, **changes) -> Parameters:
 
 def first_call(cache: str) -> float:
     """Seconds from start of a fresh process to the end of its first jump, with Numba's cache in ``cache``."""
-    code = ("import time; t = time.perf_counter(); from biped.jump import simulate; simulate(); "
+    code = ("import time; t = time.perf_counter(); from biped.engine.jump import simulate; simulate(); "
             "print(time.perf_counter() - t)")
     env = {**os.environ, "BIPED_NUMBA_CACHE": cache, "PYTHONPATH": str(ROOT)}
     env.pop("NUMBA_CACHE_DIR", None)
@@ -160,7 +161,7 @@ def largest_difference(a: dict, b: dict, names=ACCURACY) -> float:
 def count_work(function_name: str) -> dict:
     """Flops (+ - * /, a power counted as its multiplications) in a generated function of the kernel's
     ``compact.py`` (its sines and cosines are arguments: the kernel computes them once per state)."""
-    tree = ast.parse((ROOT / "biped" / "generated" / "compact.py").read_text())
+    tree = ast.parse((ROOT / "biped" / "model" / "generated" / "compact.py").read_text())
     node = next(n for n in tree.body if isinstance(n, ast.FunctionDef) and n.name == function_name)
     flops = 0
     for sub in ast.walk(node):
@@ -176,7 +177,7 @@ def count_work(function_name: str) -> dict:
 
 def work_per_jump(steps_stance: int, steps_flight: int) -> dict:
     """Flops and sincos calls (a sine and a cosine of one angle) of one jump at one dt, from the generated
-    source and the kernel's structure (biped/kernel.py's integrate; the outcomes' summary not counted)."""
+    source and the kernel's structure (biped/engine/kernel.py's integrate; the outcomes' summary not counted)."""
     stance, flight = count_work("stance_reduced"), count_work("flight_reduced")
     accel = count_work("flight_reduced_acceleration")
     solve3 = {"flops": 70, "sincos": 0}  # row scaling, adjugate, determinant, condition, 3 solutions
@@ -318,7 +319,7 @@ def main(argv=None) -> int:
     for entry in methods.values():
         entry["speedup_vs_body"] = entry["jumps_per_second"] / base
     report["configurations"] = {"seed": args.seed, "jumps": args.jumps, "slow_jumps": len(slow),
-                                "ranges": "biped.sweep.DEFAULT_RANGES", "dt": Parameters().dt, "tol": Parameters().tol}
+                                "ranges": "biped.analysis.sweep.DEFAULT_RANGES", "dt": Parameters().dt, "tol": Parameters().tol}
     report["machine"] = {"cpus": os.cpu_count(), "usable_cpus": cores, "python": platform.python_version(),
                          "numpy": np.__version__, "numba": numba.__version__, "load_average_at_end": os.getloadavg()}
     args.output.parent.mkdir(parents=True, exist_ok=True)

@@ -1,6 +1,6 @@
 import sys
 
-from .cli import main
+from .cli.main import main
 
 if __name__ == "__main__":  # not when a spawned process (a Dask worker) re-imports the main module
     sys.exit(main())

@@ -1,10 +1,10 @@
 """The compiler of the engine: Numba's ``njit`` with its on-disk cache.
 
 ``jit(f)`` compiles ``f`` to machine code on its first call (per argument types) and stores the result
-on disk, so a later process loads it instead of compiling again (README, "Speed", says how long each
+on disk, so a later process loads it instead of compiling again (docs/speed.md says how long each
 takes). Functions written for plain floats (``math``) run the same under it and without it; the formulas
 live in the modules named for them (``profiles``, ``gap``, ``phases``, ``linear_systems``,
-``generated``) and :mod:`biped.kernel` compiles them.
+``generated``) and :mod:`biped.engine.kernel` compiles them.
 
 Numba's cache notices a change of a function's own file but not of the functions it calls from other
 files, so the cache directory is named by a hash of the modules with compiled code and of every module

@@ -1,7 +1,7 @@
 """The package's source files: which ``biped`` modules a module imports, and digests of sources.
 
 Read from the source text (``ast``), nothing imported: :mod:`biped.jit` names Numba's cache by
-:func:`compiled_digest` before Numba loads, :mod:`biped.cache` keys stored results by the modules that
+:func:`compiled_digest` before Numba loads, :mod:`biped.io.cache` keys stored results by the modules that
 computed them, ``tools/notebook_deps.py`` makes the report build's dependencies, and the sweep compares
 :func:`source_digest` across a cluster's workers.
 """
@@ -76,7 +76,7 @@ def files_digest(files) -> str:
 
 def source_digest() -> str:
     """Digest of every source file of the ``biped`` package: equal for two checkouts only if their code is
-    the same (what :func:`biped.sweep.check_workers` compares across a cluster's workers)."""
+    the same (what :func:`biped.analysis.sweep.check_workers` compares across a cluster's workers)."""
     return files_digest((ROOT / "biped").rglob("*.py"))
 
 

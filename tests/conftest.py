@@ -4,8 +4,8 @@ import itertools
 
 import pytest
 
-from biped.jump import simulate
-from biped.parameters import Parameters
+from biped.engine.jump import simulate
+from biped.model.parameters import Parameters
 
 CASES = [f"{c}-{p}" for c, p in itertools.product(("config1", "config2"), ("paper", "zero-force"))]
 
@@ -56,7 +56,7 @@ def run_notebook(notebook: Path, parameters: dict, reports: Path, run: str):
 def smoke_reports(tmp_path_factory):
     """A reports/ folder made by every notebook run with ``smoke: true``, its HTML reports (with the
     MathJax copy, as `make reports` makes them) and its index."""
-    from biped.reports import build
+    from biped.reports.index import build
 
     sys.path.insert(0, str(ROOT / "tools"))
     from copy_mathjax import copy
@@ -74,3 +74,33 @@ def smoke_reports(tmp_path_factory):
         convert(executed, reports / "html" / f"{executed.stem}.html")
     build(reports)
     return reports
+
+
+# -- a test leaves nothing in the tree ---------------------------------------------------------------
+#: What a test run may leave in the checkout: the environment, the report build's products, Python's
+#: caches and the screenshots kept for a person to look at (tests/test_reports.py, TEST_OUTPUT).
+MAY_LEAVE = (".venv/", "reports/", ".pytest_cache/", "tests/output/")
+
+
+def stray_files() -> set[str]:
+    """Files in the checkout that git does not track, ignored ones included (MUJOCO_LOG.TXT, say), less
+    :data:`MAY_LEAVE` and ``__pycache__``; empty outside a git checkout."""
+    try:
+        listed = subprocess.run(["git", "status", "--porcelain", "-z", "--ignored", "--untracked-files=all", "--",
+                                 ".", *(f":!{p}" for p in MAY_LEAVE)], cwd=ROOT, capture_output=True, check=True,
+                                timeout=60).stdout.decode()
+    except (OSError, subprocess.SubprocessError):
+        return set()
+    entries = [e[3:] for e in listed.split("\0") if e[:2] in ("??", "!!")]
+    return {e for e in entries if "__pycache__/" not in e}
+
+
+def pytest_sessionstart(session):
+    session.config._stray_before = stray_files()
+
+
+def pytest_sessionfinish(session, exitstatus):
+    left = sorted(stray_files() - getattr(session.config, "_stray_before", set()))
+    if left:
+        print(f"\nthe tests left files in the checkout: {left}", file=sys.stderr)
+        session.exitstatus = 1

@@ -1,11 +1,11 @@
-"""biped.animation: the jump as an animated GIF, the same bytes every time, every frame at one scale."""
+"""biped.reports.animation: the jump as an animated GIF, the same bytes every time, every frame at one scale."""
 
 import io
 
 import numpy as np
 from PIL import Image
 
-from biped.animation import EXTENT, frame_indices, render_frames, write_animation
+from biped.reports.animation import EXTENT, frame_indices, render_frames, write_animation
 from conftest import jump
 
 

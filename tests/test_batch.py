@@ -4,14 +4,14 @@
 import numpy as np
 import pytest
 
-from biped import checks
+from biped.analysis import checks
 import time
 
-from biped.batch import FAILURES, configurations, simulate_batch
-from biped.summary import OUTCOMES
+from biped.analysis.batch import FAILURES, configurations, simulate_batch
+from biped.engine.outcomes import OUTCOMES
 from biped.errors import JumpError, SingularSystemError, UnreachableMotionError, UnresolvedMotionError
-from biped.jump import simulate
-from biped.parameters import CONFIGURATIONS, Parameters
+from biped.engine.jump import simulate
+from biped.model.parameters import CONFIGURATIONS, Parameters
 
 TOL = 1e-12  # the batch and the single path run the same compiled kernel
 SINGULAR = {"phi1": 1.0, "phi2": 1.0, "phi3": 1.0}  # all links in line: the stance system is singular

@@ -3,7 +3,7 @@ import math
 import numpy as np
 import pytest
 
-from biped.checks import CheckLimits, check_jump, evaluate, joint_flexion, summary
+from biped.analysis.checks import CheckLimits, check_jump, evaluate, joint_flexion, summary
 
 from conftest import jump
 
@@ -68,7 +68,7 @@ def test_limits_are_checked():
 
 
 def test_actuator_checks_compare_inverse_dynamics_with_the_limits():
-    from biped.inverse_dynamics import joint_loads
+    from biped.analysis.inverse_dynamics import joint_loads
     r = jump("config1-paper")
     loads = joint_loads(r)
     checks = check_jump(r)

@@ -5,8 +5,8 @@ import sys
 import numpy as np
 import pytest
 
-from biped.cli import main
-from biped.parameters import Parameters
+from biped.cli.main import main
+from biped.model.parameters import Parameters
 
 
 def test_jump_prints_and_writes(tmp_path, capsys):

@@ -1,10 +1,10 @@
-from biped import codegen
+from biped.model import codegen
 
 
 def test_generated_source_is_up_to_date():
-    """Regenerating from biped.equations changes nothing (run `make generate` after editing it)."""
+    """Regenerating from biped.model.equations changes nothing (run `make generate` after editing it)."""
     for name, text in codegen.generate().items():
-        assert (codegen.GENERATED / name).read_text() == text, f"biped/generated/{name} is stale"
+        assert (codegen.GENERATED / name).read_text() == text, f"biped/model/generated/{name} is stale"
 
 
 def test_scalar_and_batched_share_one_body():
@@ -21,8 +21,8 @@ def test_compact_systems_are_the_scalar_ones():
 
     import numpy as np
 
-    from biped.generated import compact, scalar
-    from biped.parameters import Parameters
+    from biped.model.generated import compact, scalar
+    from biped.model.parameters import Parameters
 
     rng = np.random.default_rng(7)
     for _ in range(3):  # three robots: the default and two with random lengths, masses, inertias

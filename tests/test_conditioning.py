@@ -1,11 +1,11 @@
-"""The stance system's condition number over postures (biped.conditioning)."""
+"""The stance system's condition number over postures (biped.analysis.conditioning)."""
 
 import numpy as np
 import pytest
 
-from biped.conditioning import stance_condition
-from biped.linear_systems import MAX_CONDITION
-from biped.parameters import Parameters
+from biped.analysis.conditioning import stance_condition
+from biped.engine.linear_systems import MAX_CONDITION
+from biped.model.parameters import Parameters
 
 P = Parameters()
 
@@ -24,9 +24,9 @@ def test_a_straight_knee_alone_is_not_singular():
 
 def test_body_condition_is_the_integrators():
     """The same number the single-jump path checks (linear_systems.solve_dense on the generated system)."""
-    from biped.generated import scalar
-    from biped.kinematics import body_coordinates
-    from biped.linear_systems import solve_dense
+    from biped.model.generated import scalar
+    from biped.model.kinematics import body_coordinates
+    from biped.engine.linear_systems import solve_dense
 
     theta = np.array([0.9, 2.0, 0.4])
     q = body_coordinates(theta, (0.0, 0.0), P)[0]

@@ -85,12 +85,12 @@ def test_derivation_notebook_saved_the_schematic_and_its_figures(smoke_reports):
 
 
 def test_table_names_functions_that_exist():
-    from biped import equations
+    from biped.model import equations
 
     table = next(s for s in _markdown(DERIVATION) if s.startswith("## The 21 equations at a glance"))
     named = set()
     for row in re.findall(r"^\| \(\d+\).*$", table, flags=re.M):
-        named |= set(re.findall(r"`(\w+)`", row.split(" | ")[3]))  # the column "stated by biped.equations"
+        named |= set(re.findall(r"`(\w+)`", row.split(" | ")[3]))  # the column "stated by biped.model.equations"
     assert len(named) >= 14
     missing = sorted(n for n in named if not callable(getattr(equations, n, None)))
     assert not missing, missing

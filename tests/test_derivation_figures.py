@@ -1,9 +1,9 @@
-"""Notebook 1's figures (biped.derivation_figures): drawn from the numbers they are given."""
+"""Notebook 1's figures (biped.reports.derivation_figures): drawn from the numbers they are given."""
 
 import numpy as np
 
-from biped.derivation_figures import fig_conditioning, fig_profiles
-from biped.figures import plt, save_figure
+from biped.reports.derivation_figures import fig_conditioning, fig_profiles
+from biped.reports.figures import plt, save_figure
 
 
 def test_profiles_figure_shows_acceleration_and_reaction(tmp_path):

@@ -1,15 +1,15 @@
-"""Properties of the SymPy derivation (biped.equations)."""
+"""Properties of the SymPy derivation (biped.model.equations)."""
 
 import math
 
 import pytest
 import sympy as sp
 
-from biped import equations as eq
+from biped.model import equations as eq
 
 
 def _chain_closes(constraints):
-    """Substitute the chain geometry (biped.equations.body_from_angles) into eqs. (4)-(9)."""
+    """Substitute the chain geometry (biped.model.equations.body_from_angles) into eqs. (4)-(9)."""
     subs = dict(zip(eq.q, eq.body_from_angles((eq.ankle_x, eq.ankle_y))))
     return [sp.simplify(constraints[k].xreplace(subs)) for k in range(4, 10)]
 
@@ -98,7 +98,7 @@ def test_gap_solution_meets_its_conditions():
 
 def test_eq12_profile_is_what_biped_profiles_evaluates():
     import numpy as np
-    from biped.profiles import com_acceleration
+    from biped.model.profiles import com_acceleration
 
     for profile in ("paper", "zero-force"):
         f = sp.lambdify((eq.t, eq.Ts, eq.g), eq.eq12_profile(profile))

@@ -1,14 +1,14 @@
-"""Step-doubling error control (biped.jump, biped.kernel): the estimate is honest, refinement works, and
+"""Step-doubling error control (biped.engine.jump, biped.engine.kernel): the estimate is honest, refinement works, and
 a jump the steps cannot resolve fails instead of coming back as noise."""
 
 import numpy as np
 import pytest
 
-from biped.batch import simulate_batch
+from biped.analysis.batch import simulate_batch
 from biped.errors import UnresolvedMotionError
-from biped.jump import simulate
-from biped.parameters import Parameters
-from biped.summary import ESTIMATED, NOT_ESTIMATED, OUTCOMES
+from biped.engine.jump import simulate
+from biped.model.parameters import Parameters
+from biped.engine.outcomes import ESTIMATED, NOT_ESTIMATED, OUTCOMES
 
 #: The near-singular jump of issue 10: with the old 0.05 rad-per-step rule it passed every check.
 NEAR_SINGULAR = {"phi1": 0.907205, "phi2": 3.041642, "phi3": -0.01528, "Ts": 0.208197}
@@ -94,9 +94,9 @@ def test_the_finer_run_is_summarised_on_the_estimated_outcomes_only():
     outcome exactly as the full summary does and leaves the others NaN."""
     import numpy as np
 
-    from biped import summary
-    from biped.jump import simulate
-    from biped.parameters import Parameters
+    from biped.engine import outcomes as summary
+    from biped.engine.jump import simulate
+    from biped.model.parameters import Parameters
 
     r = simulate(Parameters())
     p = r.params

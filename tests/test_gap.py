@@ -1,8 +1,8 @@
 import numpy as np
 import sympy as sp
 
-from biped import equations as eq
-from biped.gap import GapPolynomials
+from biped.model import equations as eq
+from biped.model.gap import GapPolynomials
 
 TAKEOFF = dict(d0x=-0.02, d0y=0.77, vx0=1.53, vy0=3.88, g=9.81, kappa_x=1.1, kappa_y=0.8)
 

@@ -1,7 +1,7 @@
 """Hostile but ordinary input (issue 12): bad output paths, interrupted and concurrent writes, a full disk,
 numbers that overflow or are not ASCII decimals, repeated or empty options.
 
-Writes are interrupted by killing a cheap writer process (:func:`biped.outputs.write_set` on files of a
+Writes are interrupted by killing a cheap writer process (:func:`biped.io.outputs.write_set` on files of a
 few hundred kB) at random moments; the jump command writes its set with the same function. Tests that
 mount a tmpfs (read-only, or a small one to fill) need root and are skipped otherwise, saying so.
 """
@@ -24,13 +24,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from biped import outputs
-from biped.cli import UsageError, main, parse_number
+from biped.io import outputs
+from biped.cli.args import UsageError, parse_number
+from biped.cli.main import main
 from biped.errors import JumpError
-from biped.jump import simulate
-from biped.outputs import OutputError, check_output, leftovers, reading, recover, write_set
-from biped.parameters import LIMITS, Parameters
-from biped.results import write_atomically
+from biped.engine.jump import simulate
+from biped.io.outputs import OutputError, check_output, leftovers, reading, recover, write_set
+from biped.model.parameters import LIMITS, Parameters
+from biped.io.files import write_atomically
 
 SET = ("run.npz", "run.json", "run.rrd")
 
@@ -284,7 +285,7 @@ def test_overflow_on_the_command_line_prints_no_warning_and_no_traceback():
 # -- writing a set: interruptions, a full disk, concurrent writers ------------------------------------
 WRITER = r"""
 import os, sys
-from biped.outputs import write_set
+from biped.io.outputs import write_set
 folder, token, size, count = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
 
 def contents(tag, name):
@@ -359,7 +360,7 @@ def test_a_kill_between_two_renames_is_rolled_forward_by_the_next_reader(tmp_pat
     write_set(tmp_path, {name: lambda p, n=name: p.write_text(f"old {n}") for name in SET})
     script = (
         "import os, signal, sys\n"
-        "from biped import outputs\n"
+        "from biped.io import outputs\n"
         "real = os.replace\n"
         "def replace(src, dst):\n"
         "    real(src, dst)\n"
@@ -377,7 +378,7 @@ def test_a_kill_between_two_renames_is_rolled_forward_by_the_next_reader(tmp_pat
 
 def test_a_kill_while_staging_leaves_the_old_set_and_a_hidden_folder_the_next_writer_removes(tmp_path):
     write_set(tmp_path, {name: lambda p, n=name: p.write_text(f"old {n}") for name in SET})
-    script = ("import os, signal\nfrom biped.outputs import write_set\n"
+    script = ("import os, signal\nfrom biped.io.outputs import write_set\n"
               "def die(p):\n    p.write_text('partial')\n    os.kill(os.getpid(), signal.SIGKILL)\n"
               f"write_set({str(tmp_path)!r}, {{n: die for n in {SET!r}}})\n")
     assert subprocess.run([sys.executable, "-c", script]).returncode == -signal.SIGKILL
@@ -395,7 +396,7 @@ def test_a_signal_during_the_checks_probe_leaves_no_probe_and_the_old_set(tmp_pa
     folder = tmp_path / "new" / "out" if new_folder else tmp_path
     if not new_folder:
         write_set(folder, {name: lambda p, n=name: p.write_text(f"old {n}") for name in SET})
-    script = ("import os, signal, sys, tempfile\nfrom biped import outputs\n"
+    script = ("import os, signal, sys, tempfile\nfrom biped.io import outputs\n"
               "real = tempfile.mkstemp if sys.argv[2] == 'file' else tempfile.mkdtemp\n"
               "def probe(*args, **kwargs):\n"
               "    made = real(*args, **kwargs)\n"
@@ -495,13 +496,13 @@ def test_two_jumps_into_one_folder_at_once_leave_one_of_them_whole(tmp_path):
 def test_jump_on_a_full_disk_exits_1_and_keeps_the_old_set(tmp_path, monkeypatch, capsys):
     assert main(["jump", "--output", str(tmp_path)]) == 0
     before = {p.name: p.read_bytes() for p in tmp_path.iterdir()}
-    import biped.recording
+    import biped.reports.recording
 
     def full(trajectory, path, name):
         Path(path).write_bytes(b"partial")
         raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
 
-    monkeypatch.setattr(biped.recording, "save_recording", full)
+    monkeypatch.setattr(biped.reports.recording, "save_recording", full)
     capsys.readouterr()
     assert main(["jump", "--config", "2", "--output", str(tmp_path), "--name", "config1"]) == 1
     err = capsys.readouterr().err.strip().splitlines()

@@ -2,8 +2,8 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from biped import equations as eq
-from biped.inverse_dynamics import JOINTS, joint_loads
+from biped.model import equations as eq
+from biped.analysis.inverse_dynamics import JOINTS, joint_loads
 
 from conftest import jump
 

@@ -1,9 +1,9 @@
 import numpy as np
 import pytest
 
-from biped.checks import check_jump
-from biped.inverse_problem import VARIABLES, solve_jump, wall_clearance
-from biped.jump import simulate
+from biped.analysis.checks import check_jump
+from biped.analysis.inverse_problem import VARIABLES, solve_jump, wall_clearance
+from biped.engine.jump import simulate
 
 from conftest import jump
 

@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 
 from biped.errors import SingularSystemError, UnreachableMotionError
-from biped.jump import simulate
-from biped.parameters import Parameters
-from biped.profiles import com_acceleration
-from biped.stance import simulate_stance
+from biped.engine.jump import simulate
+from biped.model.parameters import Parameters
+from biped.model.profiles import com_acceleration
+from biped.engine.stance import simulate_stance
 
 from conftest import jump
 
@@ -59,8 +59,8 @@ def test_phases_join_without_a_velocity_jump(case):
     k = r.takeoff_index
     # the flight's first velocity, solved from its own system (eqs. 17-21 at the takeoff gap rates), is
     # the stance's last
-    from biped.generated import scalar
-    from biped.linear_systems import solve3
+    from biped.model.generated import scalar
+    from biped.engine.linear_systems import solve3
     th = r.q[k, [5, 8, 11]].tolist()
     w = solve3(scalar.flight_reduced(th, r.gap.x(0.0, 1), r.gap.y(0.0, 1), r.params.model_constants))[:3]
     assert np.max(np.abs(np.array(w) - r.qd[k, [5, 8, 11]])) <= TOL
@@ -130,7 +130,7 @@ def test_no_upward_velocity_is_unreachable():
     # a stance so short that the robot never leaves the ground upward cannot happen with these
     # profiles (ydd_cm >= g); a negative g flips the profile: the CoM is pushed down, no flight
     with pytest.raises(UnreachableMotionError, match="flight phase"):
-        from biped.flight import takeoff_gap
+        from biped.engine.flight import takeoff_gap
         r = jump("config1-paper")
         qd = r.qd[r.takeoff_index].copy()
         qd[[1, 4, 7, 10]] -= 10.0

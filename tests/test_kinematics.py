@@ -3,12 +3,12 @@
 import numpy as np
 import sympy as sp
 
-from biped import equations as eq
-from biped.kinematics import (body_accelerations, body_coordinates, body_velocities, centre_of_mass,
+from biped.model import equations as eq
+from biped.model.kinematics import (body_accelerations, body_coordinates, body_velocities, centre_of_mass,
                               com_offset, joint_constraint_residuals, joint_points, lowest_point_height)
-from biped.momentum import centroidal_angular_momentum
-from biped.parameters import Parameters
-from biped.zmp import ground_reaction_force, zmp_moment, zmp_x
+from biped.model.momentum import centroidal_angular_momentum
+from biped.model.parameters import Parameters
+from biped.model.zmp import ground_reaction_force, zmp_moment, zmp_x
 
 P = Parameters(I3=0.9)  # a given inertia, so that I_i is not tied to m_i l_i^2/12
 RNG = np.random.default_rng(7)

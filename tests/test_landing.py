@@ -1,4 +1,4 @@
-"""The landing phase (biped.landing): math of the profile and the capture, and the landing runs."""
+"""The landing phase (biped.engine.landing): math of the profile and the capture, and the landing runs."""
 
 import dataclasses
 import math
@@ -8,13 +8,13 @@ import numpy as np
 import pytest
 
 from biped.errors import UnreachableMotionError
-from biped.gap import GapPolynomials, aimed_landing_gap, landing_aware
-from biped.jump import simulate
-from biped.landing import (LandingPlan, VerticalProfile, capture_gap, com_rates, divergent_component,
+from biped.model.gap import GapPolynomials, aimed_landing_gap, landing_aware
+from biped.engine.jump import simulate
+from biped.engine.landing import (LandingPlan, VerticalProfile, capture_gap, com_rates, divergent_component,
                            landing_times, simulate_landing)
-from biped.parameters import Parameters
-from biped.results import jump_record
-from biped.rk4 import integrate
+from biped.model.parameters import Parameters
+from biped.analysis.records import jump_record
+from biped.engine.rk4 import integrate
 
 #: The landing runs (notebooks/runs/03_flight_and_jump/config*_landing.yaml).
 RUNS = {
@@ -75,7 +75,7 @@ def test_landing_aware_gap_equals_the_papers_when_it_lands_where_the_paper_does(
 
 def test_landing_aware_gap_solves_the_derived_conditions():
     import sympy as sp
-    from biped import equations as eq
+    from biped.model import equations as eq
     x_conditions, y_conditions, tf = eq.landing_gap_conditions()
     values = dict(d0x=0.236, d0y=0.774, vx0=1.53, vy0=3.88, g=9.81, kappa_x=1.5, kappa_y=0.5)
     gap = landing_aware(*values.values(), -0.15, 0.55)
@@ -91,9 +91,9 @@ def test_landing_aware_gap_solves_the_derived_conditions():
 
 def test_eq13_gives_the_landings_com_equation():
     # eq. (13) for a rigid translation of the robot (every link accelerating at (ax, ay)):
-    # m (x_cm ay - y_cm ax) + m g x_cm = 0, so ax = x_cm (ay + g) / y_cm (biped.landing.com_rates)
+    # m (x_cm ay - y_cm ax) + m g x_cm = 0, so ax = x_cm (ay + g) / y_cm (biped.engine.landing.com_rates)
     import sympy as sp
-    from biped import equations as eq
+    from biped.model import equations as eq
     ax, ay = sp.symbols("ax ay", real=True)
     uniform = {a: ax for a in eq.qdd[0::3]} | {a: ay for a in eq.qdd[1::3]}
     expression = eq.eq13_angular_momentum().xreplace(uniform)
@@ -125,7 +125,7 @@ def test_capture_gap_makes_the_divergent_component_vanish_and_decay():
 
 def test_the_papers_touchdown_admits_no_landing():
     r = simulate(Parameters.configuration(1))
-    from biped.stance import PhaseMotion
+    from biped.engine.stance import PhaseMotion
     flight = PhaseMotion(r.t[r.flight], r.q[r.flight], r.qd[r.flight], r.qdd[r.flight])
     with pytest.raises(UnreachableMotionError, match="no CoM drop"):
         simulate_landing(r.params, flight, LandingPlan())
@@ -168,7 +168,7 @@ def test_landing_runs_keep_zmp_and_momentum_and_end_at_rest(name):
     assert 1.0 < record["peak_vertical_grf_weights"] < 10.0  # a few m g, not tens
     assert record["stoppable_at_touchdown"] and record["required_friction"] < 1.0
     # the touchdown is impact-free: the landing starts with the flight's CoM acceleration (0, -g), R = 0
-    from biped.kinematics import centre_of_mass
+    from biped.model.kinematics import centre_of_mass
     start = centre_of_mass(r.landing_info.motion.qdd[0], r.params)[0]
     assert start == pytest.approx([0.0, -r.params.g], abs=1e-9)
 
@@ -178,7 +178,7 @@ def test_landing_is_fourth_order():
     # state compared is at T1, the end of the deceleration (the same time for every dt, to rounding).
     # (The drop is re-solved for each dt; it moves by O(dt^4) too.)
     r = landing_run("config1_landing")
-    from biped.stance import PhaseMotion
+    from biped.engine.stance import PhaseMotion
     flight = PhaseMotion(r.t[r.flight], r.q[r.flight], r.qd[r.flight], r.qdd[r.flight])
     plan = dataclasses.replace(RUNS["config1_landing"][1], rest_tolerance=0.05)  # a short hold: T1 is what counts
     states = []
@@ -192,8 +192,8 @@ def test_landing_is_fourth_order():
 
 
 def test_mujoco_replay_of_the_landing_runs_stands_and_the_papers_does_not():
-    # what MuJoCo shows (biped.mujoco_replay, the mujoco helper's module; skipped until it is merged)
-    replay = pytest.importorskip("biped.mujoco_replay")
+    # what MuJoCo shows (biped.mujoco.replay, the mujoco helper's module; skipped until it is merged)
+    replay = pytest.importorskip("biped.mujoco.replay")
     assert replay.landing(simulate(Parameters.configuration("config1"))).stands is False
     for name in sorted(RUNS):
         result = replay.landing(landing_run(name))

@@ -1,9 +1,9 @@
 import numpy as np
 import pytest
 
-from biped.generated import batched
-from biped.linear_systems import MAX_CONDITION, solve3, solve3_batched, solve_dense
-from biped.profiles import com_acceleration
+from biped.model.generated import batched
+from biped.engine.linear_systems import MAX_CONDITION, solve3, solve3_batched, solve_dense
+from biped.model.profiles import com_acceleration
 
 from conftest import jump
 

@@ -4,8 +4,8 @@ import mujoco
 import numpy as np
 import pytest
 
-from biped.mjcf import absolute_angles, body_state, build, generalized, mjcf
-from biped.parameters import Parameters
+from biped.mujoco.mjcf import absolute_angles, body_state, build, generalized, mjcf
+from biped.model.parameters import Parameters
 
 from conftest import jump
 
@@ -44,7 +44,7 @@ def test_masses_inertias_and_lengths_come_from_parameters():
 
 
 def test_positive_joint_torque_turns_the_link_above_counter_clockwise():
-    """The sign of biped.inverse_dynamics' tau: a positive knee torque speeds phi2 up, slows phi1."""
+    """The sign of biped.analysis.inverse_dynamics' tau: a positive knee torque speeds phi2 up, slows phi1."""
     robot = build(Parameters())
     m, d = robot.model, robot.data()
     m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_GRAVITY | mujoco.mjtDisableBit.mjDSBL_CONTACT
@@ -64,3 +64,15 @@ def test_generalized_coordinates_round_trip():
     """qpos holds the relative hinge angles; summing them gives MODEL.md's absolute angles back."""
     q = jump("config1-paper").q
     np.testing.assert_allclose(absolute_angles(generalized(q)), q[:, 2::3], atol=1e-15)
+
+
+def test_a_mujoco_warning_leaves_no_log_file(tmp_path, monkeypatch):
+    """MuJoCo's default handler appends each warning to MUJOCO_LOG.TXT in the working directory; importing
+    biped.mujoco.mjcf routes them to a logger instead, and MuJoCo still counts them."""
+    monkeypatch.chdir(tmp_path)
+    robot = build(Parameters())
+    data = robot.data()
+    data.ctrl[:] = np.nan  # an unstable simulation: MuJoCo warns
+    mujoco.mj_step(robot.model, data)
+    assert data.warning[mujoco.mjtWarning.mjWARN_BADCTRL].number >= 1
+    assert list(tmp_path.iterdir()) == []

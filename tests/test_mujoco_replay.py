@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from biped import mujoco_replay as mr
-from biped.inverse_dynamics import joint_loads
+from biped.mujoco import replay as mr
+from biped.analysis.inverse_dynamics import joint_loads
 
 from conftest import jump
 
@@ -84,8 +84,8 @@ def test_recording_draws_the_mujoco_replay_beside_the_plan(config1, tmp_path):
     something touches the floor; the plan's /biped tree is unchanged."""
     from rerun.chunk import RrdReader
 
-    from biped.kinematics import PHI, X, Y
-    from biped.recording import LINKS, write_recording
+    from biped.model.kinematics import PHI, X, Y
+    from biped.reports.recording import LINKS, write_recording
     from test_recording import temporal
 
     run = mr.replay(config1, hold_time=0.1)
@@ -117,8 +117,8 @@ def test_dynamics_record_has_the_issues_keys(config1):
 
 def _standing_still(phi1, config1, duration=0.2):
     """A Trajectory that only stands at rest in posture (phi1, pi/2, pi/2), foot on the floor."""
-    from biped.kinematics import body_coordinates
-    from biped.trajectory import Trajectory
+    from biped.model.kinematics import body_coordinates
+    from biped.engine.trajectory import Trajectory
 
     params = config1.params
     n = int(round(duration / params.dt)) + 1  # the plan's own step, 1 ms
@@ -156,9 +156,9 @@ def test_the_landing_aware_jump_stands_where_the_papers_falls(run, config1):
     peak vertical force a few m g; the paper's jump, held at touchdown, falls."""
     import yaml
 
-    from biped.jump import simulate
-    from biped.landing import LandingPlan
-    from biped.parameters import Parameters
+    from biped.engine.jump import simulate
+    from biped.engine.landing import LandingPlan
+    from biped.model.parameters import Parameters
 
     from conftest import ROOT
 

@@ -2,7 +2,7 @@ import math
 
 import pytest
 
-from biped.parameters import CONFIGURATIONS, Parameters
+from biped.model.parameters import CONFIGURATIONS, Parameters
 
 
 def test_defaults_are_model_md():

@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from biped.profiles import com_acceleration, com_vertical_velocity, stance_times
+from biped.model.profiles import com_acceleration, com_vertical_velocity, stance_times
 
 G, TS = 9.81, 0.203
 

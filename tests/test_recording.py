@@ -14,12 +14,12 @@ import pyarrow as pa
 import pytest
 from rerun.chunk import RrdReader
 
-from biped import recording
-from biped.cli import main
-from biped.checks import joint_flexion
-from biped.inverse_dynamics import joint_loads
-from biped.kinematics import PHI, X, Y, lowest_point_height
-from biped.recording import APPLICATION_ID, LINK_COLORS, LINKS, write_recording
+from biped.reports import recording
+from biped.cli.main import main
+from biped.analysis.checks import joint_flexion
+from biped.analysis.inverse_dynamics import joint_loads
+from biped.model.kinematics import PHI, X, Y, lowest_point_height
+from biped.reports.recording import APPLICATION_ID, LINK_COLORS, LINKS, write_recording
 
 from browser import chromium, open_page
 from conftest import jump

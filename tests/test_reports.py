@@ -8,8 +8,8 @@ import threading
 import numpy as np
 import pytest
 
-from biped.parameters import Parameters
-from biped.reports import build
+from biped.model.parameters import Parameters
+from biped.reports.index import build
 from browser import chromium, open_page
 
 PARAMETER_NAMES = ["l0", "l1", "l2", "l3", "m0", "m1", "m2", "m3", "I0", "I1", "I2", "I3", "g", "Ts", "profile",
@@ -30,7 +30,7 @@ def test_results_json_keys_and_types(smoke_reports):
                     "max_constraint_residual", "max_abs_angular_momentum", "max_abs_zmp"):
             assert isinstance(run[key], float) and np.isfinite(run[key]), key
         assert run["max_constraint_residual"] <= 1e-9 and run["max_abs_zmp"] <= 1e-9
-        if not name.endswith("_landing"):  # a landing run has no step-doubling estimate (biped.jump)
+        if not name.endswith("_landing"):  # a landing run has no step-doubling estimate (biped.engine.jump)
             assert 0 <= run["integration_error"]["estimate"] <= run["parameters"]["tol"]
         assert set(run["peak_joint_speed"]) == {"ankle", "knee", "hip"}
         assert "foot_horizontal_distance" in run["paper"]
@@ -174,7 +174,7 @@ def test_front_page_shows_animations_figures_checks_and_notebooks(smoke_reports)
 
 def test_front_page_renders_dynamics_and_landing_when_present(tmp_path):
     """The MuJoCo and landing sections appear with their data, and the verdict when both say so."""
-    from biped.reports import index_page
+    from biped.reports.index import index_page
 
     def jump(**extra):
         return {"parameters": {"profile": "paper"}, "foot_horizontal_distance": 1.2, "checks": {"ok": True}, **extra}

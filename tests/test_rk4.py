@@ -1,6 +1,6 @@
 import numpy as np
 
-from biped.rk4 import integrate, rk4_step
+from biped.engine.rk4 import integrate, rk4_step
 
 
 def test_exact_for_cubic_quadrature():
@@ -31,7 +31,7 @@ def test_step_is_pure_and_batched():
 
 
 def test_rk4_step_floats_is_rk4_step_to_the_last_bit():
-    from biped.rk4 import rk4_step, rk4_step_floats
+    from biped.engine.rk4 import rk4_step, rk4_step_floats
 
     def f(t, x):
         return np.array([x[1], -np.sin(x[0]) + 0.3 * t, x[0] * x[1]])

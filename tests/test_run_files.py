@@ -119,7 +119,7 @@ def test_a_run_name_in_two_notebooks_stops_the_build_naming_both_files(project):
 
 
 def test_the_run_is_named_by_its_file_and_a_deleted_run_file_removes_its_products(project):
-    from biped.reports import build
+    from biped.reports.index import build
 
     notebooks, reports = project
     mine = write_run(notebooks, "myrun", "x: 2.5\n")
@@ -160,7 +160,7 @@ def test_a_product_another_run_wrote_is_not_overwritten(project, tmp_path):
 
 
 def test_a_run_leaves_one_set_and_no_staging(project):
-    from biped.outputs import leftovers
+    from biped.io.outputs import leftovers
 
     notebooks, reports = project
     run_file = write_run(notebooks, "r", "x: 3.0\n")

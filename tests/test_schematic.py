@@ -1,11 +1,11 @@
-"""The robot's schematic (biped.schematic): drawn from Parameters, and docs/ holds what it draws."""
+"""The robot's schematic (biped.reports.schematic): drawn from Parameters, and docs/ holds what it draws."""
 
 import numpy as np
 import pytest
 
-from biped import schematic as sc
-from biped.kinematics import body_coordinates
-from biped.parameters import Parameters
+from biped.reports import schematic as sc
+from biped.model.kinematics import body_coordinates
+from biped.model.parameters import Parameters
 
 from conftest import ROOT
 

@@ -16,16 +16,16 @@ import numpy as np
 import psutil
 import pytest
 
-from biped import kernel, phases
-from biped import sweep as sweep_module
-from biped.batch import simulate_batch
+from biped.engine import kernel, phases
+from biped.analysis import sweep as sweep_module
+from biped.analysis.batch import simulate_batch
 from biped.errors import JumpError
 from biped.sources import source_digest
-from biped.summary import OUTCOMES
-from biped.cli import main
-from biped.jump import simulate
-from biped.parameters import Parameters
-from biped.sweep import (CHUNK_BYTES_PER_JUMP, DEFAULT_RANGES, SAMPLED, STEP_BYTES, longest_jump_steps, sample,
+from biped.engine.outcomes import OUTCOMES
+from biped.cli.main import main
+from biped.engine.jump import simulate
+from biped.model.parameters import Parameters
+from biped.analysis.sweep import (CHUNK_BYTES_PER_JUMP, DEFAULT_RANGES, SAMPLED, STEP_BYTES, longest_jump_steps, sample,
                          simulate_chunk)
 
 WIDE = ["--Ts", "0.1", "0.3", "--phi3", "-0.4", "0.4", "--phi2", "2.8", "3.5"]  # some jumps fail here
@@ -214,8 +214,8 @@ def test_working_memory_per_jump_is_not_below_the_measured_peak():
     tracemalloc, so that memory a compiled engine allocates counts too."""
     script = (
         "import resource\n"
-        "from biped.parameters import Parameters\n"
-        "from biped.sweep import DEFAULT_RANGES, simulate_chunk\n"
+        "from biped.model.parameters import Parameters\n"
+        "from biped.analysis.sweep import DEFAULT_RANGES, simulate_chunk\n"
         "simulate_chunk(Parameters(), 0, DEFAULT_RANGES, 'mixed', 0, 50)\n"
         "before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss\n"
         "simulate_chunk(Parameters(), 0, DEFAULT_RANGES, 'mixed', 50, 2000)\n"
@@ -227,7 +227,7 @@ def test_working_memory_per_jump_is_not_below_the_measured_peak():
 
 def test_the_step_bound_is_the_single_jumps():
     """The sweep refuses a range exactly when its longest jump would fail as too-many-steps in the kernel
-    and in the single path: the count is biped.kernel.planned_steps, the bound biped.phases'."""
+    and in the single path: the count is biped.engine.kernel.planned_steps, the bound biped.engine.phases'."""
     dt = 1e-4
     simulate_batch(Parameters(), Ts=[0.2])  # compiled (or loaded) before anything is timed
     simulate(Parameters())
@@ -285,8 +285,8 @@ def test_a_running_jump_holds_at_most_step_bytes_a_step():
     98,001 RK4 steps at dt (Ts = 0.2 s, dt = 10 us; accepted at dt, so its two passes hold 3 x the steps)."""
     script = (
         "import sys\n"
-        "from biped.batch import simulate_batch\n"
-        "from biped.parameters import Parameters\n"
+        "from biped.analysis.batch import simulate_batch\n"
+        "from biped.model.parameters import Parameters\n"
         "def status(key):\n"
         "    return next(int(l.split()[1]) * 1024 for l in open('/proc/self/status') if l.startswith(key))\n"
         "simulate_batch(Parameters(), Ts=[0.2])\n"
@@ -308,7 +308,7 @@ def test_a_running_jump_holds_at_most_step_bytes_a_step():
 
 def test_the_memory_estimate_counts_the_running_jumps(monkeypatch, capsys, tmp_path):
     """The default range's jumps (981 RK4 steps at dt) fit in 400 MB; those at dt = 10 us (98,001) do
-    not: up to 500 MB each while they run (:func:`biped.sweep.jump_bytes`), refused before any work."""
+    not: up to 500 MB each while they run (:func:`biped.analysis.sweep.jump_bytes`), refused before any work."""
     monkeypatch.setattr(sweep_module, "available_memory", lambda: 400_000_000)
     small = sweep_module.memory_needed(10, 5000, 324, 1, longest_jump_steps(DEFAULT_RANGES, "paper", 1e-3), 2)
     large = sweep_module.memory_needed(10, 5000, 324, 1, longest_jump_steps(DEFAULT_RANGES, "paper", 1e-5), 2)
@@ -370,7 +370,7 @@ def test_output_in_proc_is_refused(capsys):
 
 
 def test_output_name_too_long_is_refused_and_the_longest_is_written(tmp_path, capsys):
-    """The file is staged under its own name (biped.outputs): no temporary suffix to make room for."""
+    """The file is staged under its own name (biped.io.outputs): no temporary suffix to make room for."""
     limit = os.pathconf(tmp_path, "PC_NAME_MAX")
     _refused(capsys, tmp_path / ("a" * (limit - 3) + ".npz"), f"longer than the filesystem's {limit}")
     assert not list(tmp_path.iterdir())
@@ -449,9 +449,9 @@ def test_a_full_disk_at_the_end_keeps_the_results_in_a_fallback(tmp_path, monkey
 
 def test_a_failed_final_write_keeps_the_results_beside_it_when_the_temporary_folder_fails_too(
         tmp_path, monkeypatch, capsys):
-    import biped.results
+    import biped.io.files
 
-    real = biped.results.write_npz
+    real = biped.io.files.write_npz
     target = tmp_path / "out" / "s.npz"
 
     def full_disk(path, arrays):
@@ -459,7 +459,7 @@ def test_a_failed_final_write_keeps_the_results_beside_it_when_the_temporary_fol
             raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(path))
         real(path, arrays)
 
-    monkeypatch.setattr(biped.results, "write_npz", full_disk)
+    monkeypatch.setattr(biped.io.files, "write_npz", full_disk)
     monkeypatch.setattr("tempfile.tempdir", str(tmp_path / "tmp"))
     assert main(["sweep", "--samples", "6", "--output", str(target)]) == 1
     err = capsys.readouterr().err
@@ -578,17 +578,17 @@ def test_a_signal_during_the_output_check_leaves_no_probe(tmp_path, monkeypatch,
 
 @pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGINT, signal.SIGHUP])
 def test_a_signal_during_the_final_write_waits_for_the_whole_file(tmp_path, monkeypatch, capsys, signum):
-    """The sweep's hold (biped.outputs.SignalHold, deferred) keeps the three signals from write_set's own."""
-    import biped.results
+    """The sweep's hold (biped.io.outputs.SignalHold, deferred) keeps the three signals from write_set's own."""
+    import biped.io.files
 
-    real = biped.results.write_npz
+    real = biped.io.files.write_npz
     target = tmp_path / "s.npz"
 
     def write_under_signal(path, arrays):
         os.kill(os.getpid(), signum)  # held until the file is in place
         real(path, arrays)
 
-    monkeypatch.setattr(biped.results, "write_npz", write_under_signal)
+    monkeypatch.setattr(biped.io.files, "write_npz", write_under_signal)
     assert main(["sweep", "--samples", "3", "--output", str(target)]) == 128 + signum
     err = capsys.readouterr().err
     name = signal.Signals(signum).name

@@ -3,10 +3,11 @@
     python tools/notebook_deps.py NOTEBOOKS_DIR > reports/.build/deps.mk
 
 For each notebook ``NN_name.ipynb``: ``DEPS_NN_name :=`` the ``biped`` modules its code cells import,
-with every ``biped`` module those import in turn (``biped/generated/`` included), read from the source
+with every ``biped`` module those import in turn (``biped/model/generated/`` included), read from the source
 (``import`` and ``from ... import`` statements, relative ones resolved). So restyling a figure in
-``biped/figures.py`` reruns the notebooks that draw figures and not, say, the derivation, and a module no
-notebook imports reruns nothing.
+``biped/reports/figures.py`` reruns the notebooks that draw figures and not, say, the derivation, and a module no
+notebook imports reruns nothing. ``DEPS_index`` is the same for the front page's builder
+(``biped/reports/index.py`` and what it imports).
 """
 
 from __future__ import annotations
@@ -38,6 +39,9 @@ def main(folder: str) -> str:
     for notebook in sorted(Path(folder).glob("*.ipynb")):
         files = sorted(p.relative_to(ROOT).as_posix() for p in module_files(notebook_imports(notebook)))
         lines.append(f"DEPS_{notebook.stem} := {' '.join(files)}")
+    # the front page's builder, which reads what the runs wrote (biped.reports.index)
+    files = sorted(p.relative_to(ROOT).as_posix() for p in module_files(["biped.reports.index"]))
+    lines.append(f"DEPS_index := {' '.join(files)}")
     return "\n".join(lines) + "\n"
 
 

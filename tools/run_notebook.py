@@ -20,7 +20,7 @@ changed.
 animations/, data/, recordings/, runs/); only when every cell has run do the products, the executed notebook
 and the list of what the run wrote (``REPORTS_DIR/.build/products/<run>.txt``) replace the run's old ones
 as one set, with the products the run no longer makes removed in the same change
-(:func:`biped.outputs.write_set`: after any interruption REPORTS_DIR holds the whole old set or, once the
+(:func:`biped.io.outputs.write_set`: after any interruption REPORTS_DIR holds the whole old set or, once the
 journal is rolled forward by the next write or ``check``, the whole new one). A product whose name another
 run already owns stops the run. A cell that raises leaves REPORTS_DIR as it was, prints the notebook, the cell and the
 error, and exits 1.
@@ -44,11 +44,11 @@ import papermill
 import yaml
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
-from biped.outputs import recover, write_set  # noqa: E402  (the package's set-writing, see biped.outputs)
+from biped.io.outputs import recover, write_set  # noqa: E402  (the package's set-writing, see biped.io.outputs)
 
 PRODUCTS = ("figures", "animations", "data", "recordings", "runs")
 
-#: Parameters the build sets: a run file may not. ``cache``: REPORTS_DIR/.build/cache (biped.cache).
+#: Parameters the build sets: a run file may not. ``cache``: REPORTS_DIR/.build/cache (biped.io.cache).
 INJECTED = ("run", "output", "cache")
 
 #: What the kernel prints on every start or stop and says nothing about the run.

@@ -1,4 +1,4 @@
-# configuration 2 with a landing phase after touchdown (biped.landing): the robot comes to rest over its foot
+# configuration 2 with a landing phase after touchdown (biped.engine.landing): the robot comes to rest over its foot
 config: config2
 kappa_y: 0.5  # a deeper tuck at the apex than the paper's 0.8: the leg then reaches ahead of the CoM without straightening
 kappa_x: 1.0

@@ -1,0 +1,152 @@
+"""The ``jump`` command: ``python -m biped jump --config 1 [--set NAME=VALUE ...] [--output DIR]``.
+
+One jump of :func:`biped.engine.jump.simulate`, its outcomes printed and, with ``--output``, its files written
+as one set (:func:`write_outputs`).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+from pathlib import Path
+
+from ..analysis.records import jump_record
+from ..errors import shorten
+from ..io.files import save_json, save_npz
+from ..io.outputs import OutputError, check_output, shown_path, write_set
+from ..model.parameters import CONFIGURATIONS, Parameters
+from .args import UsageError, WriteError, parse_number
+
+#: The files ``jump --output DIR`` writes, as one set: DIR/<name><suffix>.
+JUMP_SUFFIXES = (".npz", ".json", ".rrd")
+
+
+
+def add_arguments(jump: argparse.ArgumentParser) -> None:
+    """The ``jump`` subcommand's options."""
+    jump.add_argument("--config", default="1", help="the paper's initial configuration: 1 or 2 (default 1)")
+    jump.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                      help="change a parameter (several allowed), e.g. --set Ts=0.25 --set profile=zero-force")
+    jump.add_argument("--formulation", choices=("reduced", "body"), default="reduced",
+                      help="joint angles (fast, default) or the paper's 12 body coordinates")
+    jump.add_argument("--output",
+                      help="also write DIR/<name>.npz (t, q, qd, phase, torque, grf), DIR/<name>.json "
+                           "(parameters, outcomes, checks, peak torques) and DIR/<name>.rrd (Rerun); checked "
+                           "before the simulation, the three files replace any old ones together")
+    jump.add_argument("--name", help="file name stem in DIR (default: config1, config2)")
+
+    def one_line_error(message):  # argparse's usage block would hide the one line that matters
+        jump.exit(2, f"{jump.prog}: error: {message}\n")
+
+    jump.error = one_line_error
+
+
+def parse_assignment(text: str) -> tuple[str, object]:
+    """``NAME=VALUE`` -> (name, value); numbers become floats, ``profile`` stays a string."""
+    name, sep, value = text.partition("=")
+    name = name.strip()
+    if not sep or not name:
+        raise UsageError(f"--set {shorten(repr(text))}: expected NAME=VALUE")
+    if name not in Parameters.names():
+        raise UsageError(f"{shorten(name)}: unknown parameter (known: {' '.join(Parameters.names())})")
+    if name == "profile":
+        return name, value
+    return name, parse_number(value, name)
+
+
+def parse_assignments(texts) -> dict:
+    """Every ``--set NAME=VALUE`` as one mapping; the same NAME twice is an error (which one is meant?)."""
+    changes = {}
+    for text in texts:
+        name, value = parse_assignment(text)
+        if name in changes:
+            raise UsageError(f"--set {name}: given twice; give each parameter once")
+        changes[name] = value
+    return changes
+
+
+def jump_parameters(args) -> Parameters:
+    config = args.config if str(args.config).startswith("config") else f"config{args.config}"
+    if config not in CONFIGURATIONS:
+        raise UsageError(f"config: unknown configuration {args.config!r}; expected 1 or 2")
+    changes = parse_assignments(args.set)
+    try:
+        return Parameters.configuration(config, **changes)
+    except ValueError as error:
+        raise UsageError(str(error)) from None
+
+
+def format_outcomes(record: dict) -> str:
+    takeoff = record["takeoff"]
+    lines = [
+        f"takeoff at t = {takeoff['t']:.4f} s: CoM ({takeoff['com'][0]:.4f}, {takeoff['com'][1]:.4f}) m, "
+        f"velocity ({takeoff['com_velocity'][0]:.4f}, {takeoff['com_velocity'][1]:.4f}) m/s",
+        f"flight time               {record['flight_time']:.4f} s",
+        f"foot horizontal distance  {record['foot_horizontal_distance']:.4f} m",
+        f"foot max height           {record['foot_max_height']:.4f} m",
+        f"CoM max height            {record['com_max_height']:.4f} m",
+        f"max constraint residual   {record['max_constraint_residual']:.2e} m",
+        f"max |angular momentum|    {record['max_abs_angular_momentum']:.2e} kg m^2/s",
+        f"max |ZMP| (stance)        {record['max_abs_zmp']:.2e} m",
+    ]
+    return "\n".join(lines)
+
+
+def run_jump(args) -> int:
+    from ..engine.jump import simulate
+
+    params = jump_parameters(args)
+    name = jump_name(args)
+    folder = None
+    if args.output is not None:  # every output checked before the simulation
+        if args.output == "":
+            raise UsageError("--output: an empty path; give a folder (\".\" for this one)")
+        try:
+            os.path.abspath(args.output).encode("utf-8")
+        except UnicodeEncodeError:  # Rerun takes only UTF-8 paths
+            raise UsageError(f"--output: {shown_path(args.output)} is not valid UTF-8 text") from None
+        try:
+            folder = check_output(args.output, [name + suffix for suffix in JUMP_SUFFIXES])
+        except OutputError as error:
+            raise UsageError(f"--output: {error}") from None
+    trajectory = simulate(params, args.formulation)
+    record = jump_record(trajectory)
+    print(format_outcomes(record))
+    if folder is not None:
+        try:
+            write_outputs(folder, name, trajectory, record)
+        except OutputError as error:  # the folder changed since the check
+            raise UsageError(f"--output: {error}") from None
+        except OSError as error:
+            raise WriteError(f"--output: could not write {shown_path(folder / name)}.* "
+                             f"({error.strerror or error}); the folder keeps its previous files") from None
+        print(f"wrote {shown_path(folder / name)}.npz, .json, .rrd")
+    return 0
+
+
+def jump_name(args) -> str:
+    """The file name stem: ``--name`` or the configuration's name; a plain, non-empty file name."""
+    config = str(args.config)
+    name = args.name if args.name is not None else config if config.startswith("config") else f"config{config}"
+    if name.strip() == "" or "/" in name or "\\" in name or name in (".", "..") or not name.isprintable():
+        raise UsageError(f"--name: {shorten(repr(name))} must be a plain file name stem, without a folder")
+    return name
+
+
+def write_outputs(directory: Path, name: str, trajectory, record) -> None:
+    """Every file of one jump as one set (:func:`biped.io.outputs.write_set`): .npz, .json and the Rerun .rrd."""
+    from ..analysis.inverse_dynamics import joint_loads
+
+    # Rerun logs a failed write (a full disk) from its own threads; the failure is reported here, once.
+    os.environ.setdefault("RUST_LOG", "off")
+    from ..reports.recording import (
+        save_recording,  # imports rerun, which only this output needs
+    )
+
+    loads = joint_loads(trajectory)
+    arrays = {**trajectory.arrays(), "torque": loads.torque, "grf": loads.grf}
+    write_set(directory, {
+        f"{name}.npz": lambda path: save_npz(path, arrays),
+        f"{name}.json": lambda path: save_json(path, record),
+        f"{name}.rrd": lambda path: save_recording(trajectory, path, name),
+    })

@@ -1,1 +1,0 @@
-"""Numeric source generated from :mod:`biped.equations` (see :mod:`biped.codegen`)."""

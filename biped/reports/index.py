@@ -1,0 +1,535 @@
+"""The reports' front matter: ``results.json`` and ``index.html`` from what the notebook runs wrote.
+
+``python -m biped.reports.index REPORTS_DIR`` reads ``REPORTS_DIR/runs/*.json`` (one per run, written by the
+notebooks) and writes ``REPORTS_DIR/results.json`` (every jump under ``"runs"``, keyed by run name, and
+the other runs' records under their own names) and ``REPORTS_DIR/index.html``, the front page: what this
+is, the robot, the jumps animated, the paper's figures, the results and the checks explained, the
+notebooks in reading order, the calibration, the jump map, the obstacle targets, what the MuJoCo and
+landing runs found (where those runs exist), the recordings and every file. Both are deterministic (the
+same runs give the same bytes) and written as a set (:func:`biped.io.outputs.write_set`), and
+``index.html`` carries the SHA-256 of the ``results.json`` it was made with (``<meta name="results-sha256">``),
+so a reader can tell the two belong together.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import html
+import json
+import math
+import re
+import sys
+from dataclasses import asdict
+from pathlib import Path
+
+from ..analysis.checks import CheckLimits
+from ..io.outputs import write_set
+from .figures import CAUSE_COLOURS
+
+e = html.escape
+
+#: Columns of the results table: (key in a run's record, heading, format).
+TABLE = [
+    ("foot_horizontal_distance", "foot travel (m)", "{:.3f}"),
+    ("foot_max_height", "foot max height (m)", "{:.3f}"),
+    ("com_max_height", "CoM max height (m)", "{:.3f}"),
+    ("flight_time", "flight time (s)", "{:.3f}"),
+    ("torso_pitch_at_apex", "torso pitch at CoM apex (deg)", "{:+.1f}"),
+    ("max_constraint_residual", "max constraint residual (m)", "{:.1e}"),
+    ("max_abs_angular_momentum", "max |H<sub>cm</sub>| (kg m²/s)", "{:.1e}"),
+    ("max_abs_zmp", "max |ZMP| (m)", "{:.1e}"),
+]
+
+#: The physical checks (biped.analysis.checks), one row each: (key, unit, what it asks, pass flag or None,
+#: how the value is shown).
+CHECKS = [
+    ("min_vertical_grf", "N", "smallest vertical ground reaction R<sub>y</sub> in the stance: the ground can push, not pull",
+     "unilateral_contact", "{:.0f}"),
+    ("required_friction", "–", "largest |R<sub>x</sub>|/R<sub>y</sub> in the stance, against the friction coefficient μ = {mu:g}",
+     "friction_ok", "{:.3f}"),
+    ("zmp_inside_support", "–", "ZMP within the foot, |x<sub>ZMP</sub>| ≤ l<sub>0</sub>/2 (eq. 14 puts it at the centre)",
+     "zmp_inside_support", None),
+    ("min_point_height", "m", "lowest point of the robot over the jump: nothing below the ground", "above_ground",
+     "{:.3f}"),
+    ("knee_min_flexion", "rad", "knee flexion range over the jump, allowed [{knee_min:.3f}, {knee_max:.3f}]",
+     "joint_limits_ok", "{:.3f}"),
+    ("hip_max_flexion", "rad", "hip flexion range over the jump, allowed [{hip_min:.3f}, {hip_max:.3f}]: the paper's "
+     "postures start at π, on the limit", "joint_limits_ok", "{:.3f}"),
+    ("max_vertical_grf", "N", "largest vertical ground reaction over the jump, against {max_grf:g} m g",
+     "grf_ok", "{:.0f}"),
+    ("peak_torque", "N m", "peak joint torque ankle / knee / hip, against the actuators' {ankle_torque:g} / "
+     "{knee_torque:g} / {hip_torque:g}", "torque_ok", "{:.0f}"),
+    ("peak_speed", "rad/s", "peak joint speed ankle / knee / hip, against {ankle_speed:g} / {knee_speed:g} / "
+     "{hip_speed:g}", "speed_ok", "{:.1f}"),
+    ("peak_power", "W", "peak joint power ankle / knee / hip, against {ankle_power:g} / {knee_power:g} / "
+     "{hip_power:g}", "power_ok", "{:.0f}"),
+    ("takeoff_vertical_grf", "N", "vertical ground reaction at takeoff: zero if the force is continuous when the foot "
+     "leaves the ground", "takeoff_force_continuous", "{:.0f}"),
+]
+
+#: The joints of the per-joint checks, in the order they are shown.
+JOINTS = ("ankle", "knee", "hip")
+
+#: Figures of the paper, in order: (stem, caption).
+PAPER_FIGURES = [
+    ("fig2_com_support_config1", "Fig. 2 (a): the centre of mass in the support phase, configuration 1"),
+    ("fig2_com_support_config2", "Fig. 2 (b): the centre of mass in the support phase, configuration 2"),
+    ("fig3_support_support_config1", "Fig. 3 (a): stick figures of the support phase, configuration 1"),
+    ("fig3_support_support_config2", "Fig. 3 (b): stick figures of the support phase, configuration 2"),
+    ("fig4_jump_config1", "Fig. 4: the whole jump from configuration 1 (the paper: 1.22 m)"),
+    ("fig5_jump_config2", "Fig. 5: the whole jump from configuration 2 (the paper: 0.5 m), at the scale of Fig. 4"),
+]
+
+PAPER_JUMPS = ("config1", "config2")
+
+
+def collect(reports: Path) -> dict:
+    """Every run record: jumps (records with ``"parameters"``) under ``"runs"``, the rest by name.
+
+    A record ``runs/<run>.dynamics.json`` (or any ``<run>.<part>.json``) is merged into the jump
+    ``<run>`` under ``<part>``, so that other notebooks can add to a jump's entry.
+    """
+    results = {"runs": {}}
+    parts = []
+    for path in sorted((reports / "runs").glob("*.json")):
+        record = json.loads(path.read_text())
+        if "." in path.stem:
+            parts.append((path.stem.split(".", 1), record))
+        elif "parameters" in record:
+            results["runs"][path.stem] = record
+        else:
+            results[path.stem] = record
+    for (run, part), record in parts:
+        results["runs"].setdefault(run, {})[part] = record
+    return results
+
+
+def _fmt(value, fmt="{}") -> str:
+    if isinstance(value, bool):
+        return "pass" if value else "FAILED"
+    if isinstance(value, float):
+        return fmt.format(value) if math.isfinite(value) else "–"
+    if isinstance(value, list):
+        return "–".join(_fmt(v, fmt) for v in value)
+    return str(value)
+
+
+def _cell(value, fmt="{}") -> str:
+    if isinstance(value, bool):
+        return "<td class='ok'>pass</td>" if value else "<td class='fail'>FAILED</td>"
+    return f"<td>{e(_fmt(value, fmt))}</td>"
+
+
+def _jumps(runs: dict) -> dict:
+    """The jump records (those with parameters), paper runs first."""
+    names = sorted(runs, key=lambda n: (n not in PAPER_JUMPS, n))
+    return {n: runs[n] for n in names if "parameters" in runs[n]}
+
+
+def _results_table(runs: dict) -> str:
+    # the step-doubling estimate of the largest error over the outcomes (m or rad; biped.engine.phases)
+    extra = [("integration_error", "integration error (m, rad)", "{:.1e}")] if any(
+        "integration_error" in r for r in runs.values()) else []
+    columns = TABLE + extra
+    head = "".join(f"<th>{h}</th>" for _, h, _ in columns)
+    rows = []
+    for name, record in runs.items():
+        paper = record.get("paper", {})
+        ok = record.get("checks", {}).get("ok")
+        profile = record.get("parameters", {}).get("profile", "")
+        def value(key):
+            entry = record.get(key)
+            if isinstance(entry, dict):  # an extreme ("max") or the integration error's "estimate"
+                return entry.get("max", entry.get("estimate"))
+            return "not estimated" if entry is None and key == "integration_error" else entry
+        rows.append(f"<tr><th scope='row'>{e(name)}</th><td class='text'>{e(profile)}</td>"
+                    + "".join(_cell(value(k), f) for k, _, f in columns)
+                    + (_cell(ok) if ok is not None else "<td></td>") + "</tr>")
+        if paper and profile == "paper":
+            paper_row = {**paper, "torso_pitch_at_apex": "almost horizontal"}
+            rows.append(f"<tr class='paper'><th scope='row'>{e(name)}: the paper</th><td></td>"
+                        + "".join(_cell(paper_row.get(k, "")) for k, _, _ in columns) + "<td></td></tr>")
+    return (f"<table id='results'><thead><tr><th>run</th><th>profile</th>{head}<th>physical checks (ok)</th></tr>"
+            f"</thead><tbody>{''.join(rows)}</tbody></table>")
+
+
+def _checks_table(runs: dict) -> str:
+    with_checks = {n: r for n, r in runs.items() if "checks" in r}
+    if not with_checks:
+        return ""
+    limits = {**asdict(CheckLimits()), **next(iter(with_checks.values()))["checks"].get("limits", {})}
+    head = "".join(f"<th>{e(n)}</th>" for n in with_checks)
+    rows = []
+    for key, unit, meaning, flag, fmt in CHECKS:
+        cells = []
+        for record in with_checks.values():
+            c = record["checks"]
+            passed = c.get(flag)
+            if key in ("knee_min_flexion", "hip_max_flexion"):
+                joint = key.split("_")[0]
+                shown = f"{c.get(f'{joint}_min_flexion', float('nan')):.3f} to {c.get(f'{joint}_max_flexion', float('nan')):.3f}"
+            elif fmt is None:
+                shown = ""
+            elif key in ("peak_torque", "peak_speed", "peak_power"):
+                shown = " / ".join(_fmt(c.get(f"{key}_{joint}"), fmt) for joint in JOINTS)
+            else:
+                shown = _fmt(c.get(key), fmt)
+            verdict = "" if passed is None else ("pass" if passed else "FAILED")
+            cells.append(f"<td class='{'ok' if passed else 'fail' if passed is not None else ''}'>"
+                         f"{e(shown)} {verdict}</td>")
+        label = flag + {"knee_min_flexion": " (knee)", "hip_max_flexion": " (hip)"}.get(key, "")
+        rows.append(f"<tr><th scope='row' class='text'><code>{e(label)}</code></th><td class='text'>{meaning.format(**limits)}</td>"
+                    f"<td>{e(unit)}</td>{''.join(cells)}</tr>")
+    ok_cells = "".join(_cell(r["checks"].get("ok")) for r in with_checks.values())
+    rows.append(f"<tr class='total'><th scope='row' class='text'><code>ok</code></th><td class='text'>all of the rows above but the "
+                f"last</td><td></td>{ok_cells}</tr>")
+    return f"""<table id='checks'><thead><tr><th>check</th><th>what it asks</th><th>unit</th>{head}</tr></thead>
+<tbody>{''.join(rows)}</tbody></table>
+<p class='note'><b>Why <code>takeoff_force_continuous</code> fails for the paper's profile.</b> The paper's CoM
+acceleration (eq. 12) ends the stance at ÿ<sub>cm</sub> = g, so the ground still pushes with
+R<sub>y</sub> = m(ÿ<sub>cm</sub> + g) = 2mg at the instant of takeoff, and the force drops to zero in no time: the
+robot leaves the ground while pushing on it, which no real contact does. The paper's text says the force is zero
+there; its equation does not make it so. The <code>zero-force</code> profile (the runs
+<code>*_zero_force</code>) brings R<sub>y</sub> to 0 at takeoff and passes. <b><code>ok</code></b> is the
+conjunction of the checks a jump needs to be possible at all (unilateral contact, friction, ZMP in the foot, no
+point below the ground, joint limits) and of the actuator limits (ground force, joint torque, speed and power,
+nominal figures for a robot of this size: <code>biped.analysis.checks.CheckLimits</code>); the takeoff force is reported beside it, not in it, since the paper's own
+jumps fail it by construction.</p>"""
+
+
+def _figure(reports: Path, stem: str, caption: str, css: str = "") -> str:
+    png = reports / "figures" / f"{stem}.png"
+    if not png.exists():
+        return ""
+    svg = png.with_suffix(".svg")
+    target = svg if svg.exists() else png
+    return (f"<figure class='{css}'><a href='{e(target.relative_to(reports).as_posix())}'>"
+            f"<img src='{e(png.relative_to(reports).as_posix())}' alt='{e(caption)}'></a>"
+            f"<figcaption>{e(caption)}</figcaption></figure>")
+
+
+def _animations(reports: Path, runs: dict) -> str:
+    items = []
+    for path in sorted((reports / "animations").glob("*.gif"), key=lambda p: (p.stem not in PAPER_JUMPS, p.stem)):
+        record = runs.get(path.stem, {})
+        profile = record.get("parameters", {}).get("profile", "")
+        travel = record.get("foot_horizontal_distance")
+        caption = f"{path.stem} ({profile} profile)" + (f": the foot lands {travel:.3f} m ahead" if travel else "")
+        items.append(f"<figure class='animation'><img src='{e(path.relative_to(reports).as_posix())}' "
+                     f"alt='animation of the jump {e(path.stem)}'><figcaption>{e(caption)}</figcaption></figure>")
+    if not items:
+        return ""
+    return ("<h2 id='jumps'>The jumps</h2><p>Each jump drawn from its simulated trajectory, four times slower than "
+            "real time (shank blue, thigh green, torso red; the CoM's path in black, the foot's in grey).</p>"
+            f"<div class='row'>{''.join(items)}</div>")  # noqa: E501
+
+
+#: Where a notebook's first sentence ends: a full stop before a capital, not after an abbreviation.
+_SENTENCE_END = re.compile(r"(?<!\beq)(?<!\beqs)(?<!\bFig)(?<!\bFigs)(?<!\bSec)(?<!\be\.g)(?<!\bi\.e)\.\s+(?=[A-Z(])")
+
+
+def first_sentence(markdown: str) -> str:
+    """The first sentence of a paragraph of markdown, plain (no backticks, no emphasis, one line)."""
+    text = " ".join(markdown.split()).replace("`", "").replace("**", "").replace("*", "")
+    return _SENTENCE_END.split(text, maxsplit=1)[0].rstrip(".") + "." if text else ""
+
+
+def _notebooks(reports: Path) -> str:
+    """One entry per notebook, in reading order (its number): its title, its first sentence, its runs' HTML."""
+    notebooks = {}
+    for page in sorted((reports / "html").glob("*.html")):
+        executed = reports / "notebooks" / f"{page.stem}.ipynb"
+        title, line, source = page.stem, "", page.stem
+        if executed.exists():
+            nb = json.loads(executed.read_text())
+            source = Path(nb.get("metadata", {}).get("papermill", {}).get("input_path", "")).stem or page.stem
+            for cell in nb.get("cells", []):
+                text = "".join(cell.get("source", "")).strip().splitlines()
+                if cell.get("cell_type") == "markdown" and text and text[0].startswith("# "):
+                    title = text[0][2:].strip()
+                    paragraphs = "\n".join(text[1:]).strip().split("\n\n")
+                    line = first_sentence(paragraphs[0]) if paragraphs and paragraphs[0] else ""
+                    break
+        entry = notebooks.setdefault(source, {"title": title, "line": line, "pages": []})
+        entry["pages"].append(page)
+    items = []
+    for source in sorted(notebooks):
+        n = notebooks[source]
+        pages = n["pages"]
+        first = pages[0].relative_to(reports).as_posix()
+        runs = ", ".join(f"<a href='{e(p.relative_to(reports).as_posix())}'><code>{e(p.stem)}</code></a>" for p in pages)
+        items.append(f"<li><a href='{e(first)}'>{e(n['title'])}</a><br><span class='line'>{e(n['line'])}</span>"
+                     f"<br><span class='run'>{'runs' if len(pages) > 1 else 'run'}: {runs}</span></li>")
+    return f"<ol id='notebooks'>{''.join(items)}</ol>"
+
+
+def _calibration(results: dict) -> str:
+    c = results.get("calibration")
+    if not c:
+        return ""
+    fit, defaults = c.get("fit", {}), c.get("defaults", {})
+    residuals = ", ".join(f"{100 * v:+.1f} %" for v in fit.get("relative_residuals", []))
+    return (f"<h2 id='calibration'>Calibration</h2><p>The paper gives no lengths, masses or stance time. A "
+            f"least-squares fit of the stance time T<sub>s</sub> and the tuck ratio κ<sub>y</sub> to the paper's three "
+            f"numbers (configuration 1's travel and height, configuration 2's travel) gives "
+            f"<b>T<sub>s</sub> = {fit.get('Ts', float('nan')):.4f} s</b> and <b>κ<sub>y</sub> = "
+            f"{fit.get('kappa_y', float('nan')):.3f}</b> (relative residuals {e(residuals)}); the defaults used "
+            f"everywhere are the rounded T<sub>s</sub> = {defaults.get('Ts', float('nan')):g} s and κ<sub>y</sub> = "
+            f"{defaults.get('kappa_y', float('nan')):g}. One T<sub>s</sub> cannot give both travels exactly: their "
+            f"ratio is set by the initial lean.</p>")
+
+
+def _swatch(cause: str) -> str:
+    colour = CAUSE_COLOURS.get(cause, "#000000")
+    return f"<span class='swatch' style='background:{colour}'></span>"
+
+
+def _jump_map(reports: Path, results: dict) -> str:
+    m = results.get("jump_map")
+    if not m:
+        return ""
+    maps = [k for k in ("phi1_Ts", "phi1_phi2") if k in m]
+    causes = sorted({c for k in maps for c in m[k]}, key=lambda c: (c != "feasible", c))
+    head = "".join(f"<th>{e(k.replace('_', ' × '))}</th>" for k in maps)
+    rows = "".join(f"<tr><th scope='row' class='text'>{_swatch(c)}{e(c)}</th>"
+                   + "".join(f"<td>{m[k].get(c, 0)}</td>" for k in maps) + "</tr>" for c in causes)
+    edges = m.get("largest_feasible_Ts", {})
+    edge = " ".join(f"From {e(n)}, jumps stay feasible up to T<sub>s</sub> = {v:.4f} s "
+                    f"({1e3 * (v - m.get('Ts', v)):+.1f} ms from the T<sub>s</sub> = {m.get('Ts', float('nan')):g} s "
+                    f"they use)." for n, v in edges.items())
+    figures = "".join(_figure(reports, s, c, css) for s, c, css in (
+        ("map_phi1_Ts", "Foot travel and height over φ1 × Ts (infeasible cells coloured by cause)", "full"),
+        ("map_phi1_Ts_causes", "Why jumps fail over φ1 × Ts", "half"),
+        ("map_phi1_phi2_causes", "Why jumps fail over φ1 × φ2", "half"),
+        ("map_phi1_phi2", "Foot travel and height over φ1 × φ2 (infeasible cells coloured by cause)", "full")))
+    return (f"<h2 id='map'>The map of jumps</h2><p>{m.get('jumps', '')} jumps on two {m.get('grid', '')} × "
+            f"{m.get('grid', '')} grids with the batched engine, counted by outcome (the first failure or check each "
+            f"fails; one colour per cause in every map):</p><table id='map-counts'><thead><tr><th>outcome</th>{head}"
+            f"</tr></thead><tbody>{rows}</tbody></table>"
+            f"<p><b>The paper's configurations sit on the edge of what works.</b> Both start with the torso folded flat "
+            f"onto the thigh, hip flexion exactly π, which is the hip's limit: they pass the joint-limit check on the "
+            f"limit itself. And the stance time is close to the largest that works. {edge} Beyond it the leg comes "
+            f"close to straight before takeoff and the motion cannot be resolved.</p><div class='row'>{figures}</div>")
+
+
+def _obstacle(reports: Path, results: dict) -> str:
+    o = results.get("obstacle")
+    if not o:
+        return ""
+    rows = [o.get("solution", {})] + list(o.get("targets", []))
+    variables = sorted({k for r in rows for k in r.get("parameters", {})},
+                       key=lambda k: ["phi1", "phi2", "phi3", "Ts", "kappa_y"].index(k)
+                       if k in ["phi1", "phi2", "phi3", "Ts", "kappa_y"] else 9)
+    body = "".join(
+        f"<tr><td>{r.get('D', '')}</td><td>{r.get('H', '')}</td>"
+        + (_cell(bool(r.get("feasible"))).replace("pass", "found").replace("FAILED", "none found"))
+        + "".join(f"<td>{_fmt(r.get(k), '{:.3f}')}</td>" for k in ("landing_distance", "clearance"))
+        + "".join(f"<td>{_fmt(r.get('parameters', {}).get(v), '{:.3f}')}</td>" for v in variables)
+        + f"<td>{_fmt(r.get('peak_torque'), '{:.0f}')}</td></tr>" for r in rows if r)
+    head = "".join(f"<th>{e(v)}</th>" for v in variables)
+    figure = _figure(reports, f"obstacle_D{o['target']['D']:g}_H{o['target']['H']:g}",
+                     f"The jump over a {o['target']['H']:g} m wall landing {o['target']['D']:g} m ahead")
+    return (f"<h2 id='obstacle'>The jump over an obstacle</h2><p>The inverse problem the paper leaves for later: "
+            f"initial angles, stance time and tuck ratio for a landing distance D and a wall of height H at D/2, every "
+            f"physical check a constraint, least joint effort.</p><table id='obstacle-targets'><thead><tr><th>D (m)"
+            f"</th><th>H (m)</th><th>jump</th><th>lands (m)</th><th>foot over the wall (m)</th>{head}"
+            f"<th>peak torque (N m)</th></tr></thead><tbody>{body}</tbody></table>{figure}")
+
+
+def _flatten(record: dict, prefix: str = "") -> list[tuple[str, object]]:
+    """Nested records as ("a.b", value) rows; tables inside a record (lists of records) are left out."""
+    rows = []
+    for key, value in record.items():
+        if isinstance(value, dict):
+            rows += _flatten(value, f"{prefix}{key}.")
+        elif isinstance(value, list) and any(isinstance(v, (dict, list)) for v in value):
+            continue
+        elif not isinstance(value, list) or len(value) <= 4:
+            rows.append((f"{prefix}{key}", value))
+    return rows
+
+
+def _records_table(records: dict, table_id: str) -> str:
+    """One row per key of the flattened records, one column per record."""
+    flat = {n: dict(_flatten(r)) for n, r in records.items()}
+    keys = []
+    for rows in flat.values():
+        keys += [k for k in rows if k not in keys]
+    head = "".join(f"<th>{e(n)}</th>" for n in flat)
+    body = "".join(f"<tr><th scope='row' class='text'><code>{e(k)}</code></th>"
+                   + "".join(_cell(rows.get(k, ""), "{:.3g}") for rows in flat.values()) + "</tr>" for k in keys)
+    return f"<table id='{table_id}'><thead><tr><th>quantity</th>{head}</tr></thead><tbody>{body}</tbody></table>"
+
+
+def _dynamics(runs: dict) -> str:
+    """The MuJoCo validation (``runs.<run>.dynamics``) and the landing runs (``<config>_landing``), where
+    they exist."""
+    with_dynamics = {n: r["dynamics"] for n, r in runs.items() if isinstance(r.get("dynamics"), dict)}
+    landing = {n: r for n, r in runs.items() if n.endswith("_landing") and "parameters" in r}
+    if not with_dynamics and not landing:
+        return ""
+    parts = ["<h2 id='dynamics'>Is the jump executable? A physics engine's answer</h2>"]
+    if with_dynamics:
+        parts.append("<p>The planned motion replayed in a rigid-body engine: its inverse dynamics against this "
+                     "project's, the replay open loop and with joint tracking against the plan, and what happens "
+                     "after touchdown (times in s, forces in N, torques in N m, lengths in m).</p>"
+                     + _records_table(with_dynamics, "dynamics-table"))
+    if landing:
+        parts.append("<p>The landing-aware runs plan a landing phase after touchdown, so that the robot can take "
+                     "the impact and come to rest:</p>" + _results_table(landing))
+        touchdowns = {n: runs[n]["landing"] for n in list(PAPER_JUMPS) + list(landing)
+                      if isinstance(runs.get(n, {}).get("landing"), dict)}
+        if touchdowns:
+            parts.append("<p>At touchdown and after (the paper's jumps have no landing phase):</p>"
+                         + _records_table(touchdowns, "landing-table"))
+    verdict = _verdict(runs)
+    if verdict:
+        parts.append(f"<p class='verdict'><b>Verdict:</b> {verdict}</p>")
+    return "".join(parts)
+
+
+def _stands(record: dict):
+    """Whether the jump ends standing: the engine's verdict where there is one, else the landing phase's."""
+    dynamics = record.get("dynamics") if isinstance(record.get("dynamics"), dict) else {}
+    if isinstance(dynamics.get("landing"), dict) and "stands" in dynamics["landing"]:
+        return dynamics["landing"]["stands"], dynamics["landing"].get("fall_time")
+    landing = record.get("landing") if isinstance(record.get("landing"), dict) else {}
+    return landing.get("stands", landing.get("ends_standing")), None
+
+
+def _verdict(runs: dict) -> str:
+    """'executable to touchdown, falls after it; the landing-aware jump stands', from the records."""
+    falls = {n: _stands(runs[n])[1] for n in PAPER_JUMPS if n in runs and _stands(runs[n])[0] is False}
+    stands = [n for n, r in runs.items() if n.endswith("_landing") and _stands(r)[0] is True]
+    if not falls or not stands:
+        return ""
+    when = ", ".join(f"{n} {t:.2f} s after touchdown" if isinstance(t, (int, float)) else n for n, t in falls.items())
+    return (f"the paper's jumps are executable to touchdown and fall after it ({e(when)}); "
+            f"the landing-aware jump stands ({e(', '.join(stands))}).")
+
+
+def _torso(runs: dict) -> str:
+    pitches = {n: runs[n]["torso_pitch_at_apex"] for n in PAPER_JUMPS if "torso_pitch_at_apex" in runs.get(n, {})}
+    if not pitches:
+        return ""
+    shown = " and ".join(f"{v:.0f}° ({e(n)})" for n, v in pitches.items())
+    return (f"<p><b>The torso at the top of the flight.</b> The paper remarks that the torso is almost horizontal at "
+            f"the top of the flight. Here the torso pitch φ<sub>3</sub> at the CoM's apex is {shown} above the "
+            f"horizontal: the zero-angular-momentum flight turns the torso up as the legs tuck, by more for the "
+            f"longer jump.</p>")
+
+
+def _recordings(reports: Path) -> str:
+    items = "".join(f"<li><a href='{e(p.relative_to(reports).as_posix())}'>{e(p.name)}</a> "
+                    f"<code>make view RUN={e(p.stem)}</code></li>"
+                    for p in sorted((reports / "recordings").glob("*.rrd")))
+    return (f"<h2 id='recordings'>The recordings</h2><p>Every jump as a Rerun recording: every link's pose at every "
+            f"RK4 step, the CoM and ZMP, the forces, the checks and the torques on a timeline. Open one in the native "
+            f"viewer with <code>make view RUN=config1</code>, or all of them in Rerun's web viewer with "
+            f"<code>make serve</code> (then open the address it prints, on 127.0.0.1; no GPU needed).</p>"
+            f"<ul id='recordings-list'>{items}</ul>")
+
+
+def _files(reports: Path, folder: str, suffix: str) -> list[Path]:
+    return sorted((reports / folder).glob(f"*{suffix}")) if (reports / folder).is_dir() else []
+
+
+STYLE = """
+body { font-family: sans-serif; max-width: 1250px; margin: 2em auto; padding: 0 1em; color: #222; line-height: 1.45; }
+h2 { border-bottom: 1px solid #ddd; padding-bottom: 0.2em; margin-top: 2em; }
+table { border-collapse: collapse; margin: 1em 0; font-size: 0.88em; }
+th, td { border: 1px solid #ccc; padding: 0.3em 0.55em; text-align: right; vertical-align: top; }
+td.text, th.text { text-align: left; }
+thead th { background: #f3f3f3; text-align: center; }
+tr.paper { color: #666; font-style: italic; }
+tr.total { font-weight: bold; }
+td.ok { color: #176b1d; } td.fail { color: #b00; font-weight: bold; }
+.row { display: flex; flex-wrap: wrap; gap: 1em; }
+figure { margin: 0.5em 0; }
+figure img { max-width: 100%; border: 1px solid #ddd; }
+figure.half { width: calc(50% - 0.5em); }
+figure.animation { width: calc(25% - 0.75em); }
+figure.full { width: 100%; } figure.full img { width: 100%; }
+figcaption { font-size: 0.9em; color: #444; }
+.note, .verdict { background: #f7f7f2; border-left: 4px solid #c9b458; padding: 0.6em 1em; }
+.swatch { display: inline-block; width: 0.9em; height: 0.9em; border: 1px solid #888; margin-right: 0.4em; vertical-align: middle; }
+#notebooks li { margin-bottom: 0.5em; } .line { color: #555; font-size: 0.92em; } .run { color: #777; font-size: 0.85em; }
+#files li { display: inline-block; margin-right: 1em; }
+"""
+
+
+def index_page(reports: Path, results: dict, results_sha256: str = "") -> str:
+    """The HTML of ``index.html``; links are relative to ``reports``."""
+    runs = _jumps(results["runs"])
+    link = lambda p: f"<a href='{e(p.relative_to(reports).as_posix())}'>{e(p.name)}</a>"  # noqa: E731
+    schematic = ("<figure class='schematic'><a href='figures/schematic.svg'><img src='figures/schematic.png' "
+                 "alt='the robot, its links, joints, coordinates and angles'></a><figcaption>The robot: links 0 (foot) "
+                 "to 3 (torso), each with its centre of mass (x<sub>i</sub>, y<sub>i</sub>) and angle φ<sub>i</sub> "
+                 "from +x; ankle, knee and hip.</figcaption></figure>"
+                 if (reports / "figures" / "schematic.png").exists() else "")
+    paper_figures = "".join(_figure(reports, s, c, "half" if s.startswith("fig3") else "full") for s, c in PAPER_FIGURES)
+    shown = {s for s, _ in PAPER_FIGURES} | {"map_phi1_Ts", "map_phi1_Ts_causes", "map_phi1_phi2",
+                                              "map_phi1_phi2_causes", "schematic"}
+    other = "".join(_figure(reports, p.stem, p.stem, "half") for p in _files(reports, "figures", ".png")
+                    if p.stem not in shown and not p.stem.startswith("obstacle_"))
+    files = "".join(f"<li>{link(p)}</li>" for p in _files(reports, "data", ".npz"))
+    files += f"<li>{link(reports / 'results.json')}</li>"  # written with this page
+    files += "".join(f"<li>{link(p)}</li>" for p in (reports / "bench.json",) if p.exists())
+    return f"""<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8">
+<meta name="results-sha256" content="{results_sha256}">
+<title>Forward jump of a 4-link biped: reports</title>
+<style>{STYLE}</style></head>
+<body>
+<h1>Forward jump of a 4-link biped: a companion to the paper</h1>
+<p>V. Janardhan and R. P. Kumar, <i>Kinematic Analysis of Biped Robot Forward Jump for Safe Locomotion</i>, plan a
+forward jump of a planar biped of four links (foot, shank, thigh, torso) purely from kinematics: in the support
+phase the foot rests flat, the zero-moment point stays at the foot's centre, the centroidal angular momentum stays
+zero and the centre of mass rises with a prescribed vertical acceleration; in the flight the centre of mass flies
+ballistically, the foot follows planned polynomials so that it lands flat and at rest, and the angular momentum
+stays zero. They report the jumps from two initial postures (1.22 m and 0.5 m of foot travel). These pages are
+this repository's reproduction: the paper's equations derived in SymPy, both phases integrated with RK4, the
+paper's figures rebuilt, and what the paper leaves for later: physical checks, joint torques, maps of jumps and the
+jump over a given obstacle. Every page here was made by <code>make reports</code>, offline, from the notebooks in
+<code>notebooks/</code>.</p>
+{schematic}
+{_animations(reports, results["runs"])}
+<h2 id='figures-paper'>The paper's figures</h2>
+<p>Click a figure for its SVG. Figs. 4 and 5 are drawn at one scale; the orange arrow marks the foot's travel.</p>
+<div class='row'>{paper_figures}</div>
+<h2 id='results-heading'>Results</h2>
+<p>Each jump beside the paper's values (in italics); the invariants (constraints, |H<sub>cm</sub>|, |ZMP|) are
+numerical residuals, which the model requires to be zero.</p>
+{_results_table(runs)}
+{_torso(runs)}
+<h2 id='checks-heading'>Physical checks</h2>
+<p>What the paper did not ask: could a real robot do this jump? One row per check, one column per jump.</p>
+{_checks_table(runs)}
+{_dynamics(results["runs"])}
+<h2 id='notebooks-heading'>The notebooks, in reading order</h2>
+{_notebooks(reports)}
+{_calibration(results)}
+{_jump_map(reports, results)}
+{_obstacle(reports, results)}
+{_recordings(reports)}
+<h2 id='files-heading'>Data and other figures</h2>
+<ul id='files'>{files}</ul>
+<div class='row' id='figures'>{other}</div>
+</body></html>
+"""
+
+
+def build(reports: Path) -> None:
+    """Write ``results.json`` and ``index.html`` as a set (see the module docstring)."""
+    reports = Path(reports)
+    results = collect(reports)
+    text = json.dumps(results, indent=2) + "\n"
+    page = index_page(reports, results, hashlib.sha256(text.encode()).hexdigest())
+    write_set(reports, {"results.json": lambda p: p.write_text(text), "index.html": lambda p: p.write_text(page)})
+
+
+if __name__ == "__main__":
+    if len(sys.argv) != 2:
+        sys.exit("usage: python -m biped.reports.index REPORTS_DIR")
+    build(Path(sys.argv[1]))
+    print(f"[reports] wrote {sys.argv[1]}/results.json and {sys.argv[1]}/index.html")
