@@ -53,7 +53,6 @@ ORDERED_RUN_FILES := $(foreach nb,$(LONGEST_FIRST),$(filter notebooks/runs/$(nb)
 ORDERED_RUN_FILES += $(filter-out $(ORDERED_RUN_FILES),$(RUN_FILES))
 RUN_NAMES := $(basename $(notdir $(ORDERED_RUN_FILES)))
 EXECUTED := $(RUN_NAMES:%=$(REPORTS)/notebooks/%.ipynb)
-HTML := $(RUN_NAMES:%=$(REPORTS)/html/%.html)
 MATHJAX := $(REPORTS)/mathjax/MathJax.js
 
 ifneq ($(filter reports-build $(REPORTS)/%,$(MAKECMDGOALS)),)
@@ -70,34 +69,25 @@ define RUN_RULE
 $(REPORTS)/notebooks/$(basename $(notdir $(1))).ipynb: notebooks/$(notdir $(patsubst %/,%,$(dir $(1)))).ipynb $(1) $$(DEPS_$(notdir $(patsubst %/,%,$(dir $(1))))) $(TOOLS) $(STAMP)
 	@$(PY) tools/run_notebook.py run $$< $(1) $(REPORTS)
 endef
+# (made only in the inner make, after `tools/run_notebook.py check` has vetted every name under notebooks/runs/:
+# a name make cannot split or read, such as 'my run.yaml', stops the build there with one line)
+ifneq ($(filter reports-build $(REPORTS)/%,$(MAKECMDGOALS)),)
 $(foreach run,$(RUN_FILES),$(eval $(call RUN_RULE,$(run))))
-
-# One page: `make reports/html/<run>.html`.
-HTML_TOOLS := tools/report_html.py tools/run_notebook.py
-$(REPORTS)/html/%.html: $(REPORTS)/notebooks/%.ipynb $(HTML_TOOLS) | $(MATHJAX)
-	@$(PY) tools/report_html.py $< $@
-
-# Every page, in one process (nbconvert starts once, not once a page): the pages missing or older than
-# their executed notebook or the tools. A page deleted by hand is made again (FORCE).
-HTML_MISSING := $(filter-out $(wildcard $(HTML)),$(HTML))
-$(BUILD)/html.stamp: $(EXECUTED) $(HTML_TOOLS) $(if $(HTML_MISSING),FORCE) | $(MATHJAX)
-	@$(PY) tools/report_html.py --stale $(REPORTS)/html --depends $(HTML_TOOLS) -- $(EXECUTED)
-	@touch $@
-
-.PHONY: FORCE
-FORCE:
+endif
 
 # MathJax 2.7 as the jupyter-server-mathjax package ships it, less what TeX-AMS_CHTML does not load
 $(MATHJAX): $(STAMP) tools/copy_mathjax.py
 	@$(PY) tools/copy_mathjax.py $(REPORTS)/mathjax
 
-# The model in our own words beside the pages: the derivation's link [MODEL.md](../MODEL.md) resolves from
-# reports/html/ as it does from notebooks/, also when the reports folder is moved or zipped.
-$(REPORTS)/MODEL.md: MODEL.md
-	@mkdir -p $(REPORTS) && cp $< $@
-
-$(REPORTS)/results.json $(REPORTS)/index.html &: $(EXECUTED) $(BUILD)/html.stamp $(BUILD)/runs.txt $(DEPS_index)
+$(REPORTS)/results.json: $(EXECUTED) $(BUILD)/runs.txt $(DEPS_index)
 	@$(PY) -m biped.reports.index $(REPORTS)
+
+# The book (tools/book.py: Sphinx, myst-nb and sphinx-book-theme, offline) in reports/book/, from the executed
+# notebooks, results.json, MODEL.md and docs/; reports/index.html sends the reader to its front page. Sphinx
+# rebuilds only the pages whose sources changed (tools/book.py rewrites a source only when its bytes change).
+BOOK_TOOLS := tools/book.py tools/run_notebook.py book/conf.py MODEL.md $(wildcard docs/*.md docs/*.png)
+$(REPORTS)/index.html: $(REPORTS)/results.json $(EXECUTED) $(BOOK_TOOLS) $(DEPS_index) | $(MATHJAX)
+	@$(PY) tools/book.py $(REPORTS)
 
 # Every core by default (the runs are independent); `make reports JOBS=1` runs them one at a time.
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
@@ -106,12 +96,12 @@ reports: $(STAMP)
 	@$(MAKE) --no-print-directory -j$(JOBS) reports-build
 
 .PHONY: reports-build
-reports-build: $(REPORTS)/index.html $(REPORTS)/MODEL.md
+reports-build: $(REPORTS)/index.html
 
 clean:
 	rm -rf reports/notebooks reports/html reports/figures reports/data reports/recordings reports/runs \
 	       reports/results.json reports/index.html reports/bench.json reports/.build \
-	       reports/mathjax reports/animations reports/MODEL.md
+	       reports/mathjax reports/animations reports/MODEL.md reports/book
 
 distclean: clean
 	rm -rf $(VENV)

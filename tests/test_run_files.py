@@ -170,3 +170,37 @@ def test_a_run_leaves_one_set_and_no_staging(project):
     assert not (reports / ".build" / "r").exists()
     assert (reports / ".build" / "products" / "r.txt").read_text() == "figures/r.txt\nruns/r.json\n"
     assert (reports / "figures" / "r.txt").read_text() == "3.0"
+
+
+@pytest.mark.parametrize("name", ["my run.yaml", "a:b.yaml", "x$y.yaml", "c#1.yaml", "50%.yaml", "v1.2.yaml",
+                                  "config1.yml", "notes.txt"])
+def test_a_file_name_the_build_cannot_use_stops_it_in_one_line_naming_the_file(project, name):
+    notebooks, reports = project
+    bad = notebooks / "runs" / "01_tiny" / name
+    bad.write_text("x: 1.0\n")
+    result = tool("check", notebooks / "runs", reports)
+    assert result.returncode == 2 and "Traceback" not in result.stderr
+    first, stopped = result.stderr.splitlines()
+    assert first.startswith(f"[reports] {bad}: ") and stopped == "[reports] stopped before any notebook ran"
+    assert ("letters, digits, '_' and '-'" in first) != name.endswith((".yml", ".txt")), first
+    assert not reports.exists()
+
+
+def test_make_reports_stops_on_a_run_name_with_a_space_before_any_notebook_runs(tmp_path):
+    """The Makefile itself, on a copy of the project's runs with 'my run.yaml' added."""
+    import shutil
+
+    project = tmp_path / "project"
+    shutil.copytree(ROOT / "notebooks", project / "notebooks")
+    for name in ("Makefile", "matplotlibrc", "environment.txt"):
+        shutil.copy(ROOT / name, project / name)
+    shutil.copytree(ROOT / "tools", project / "tools")
+    (project / ".venv").symlink_to(ROOT / ".venv")
+    (project / "notebooks" / "runs" / "03_flight_and_jump" / "my run.yaml").write_text("config: config1\n")
+    result = subprocess.run(["make", "-o", ".venv/.installed", "reports"], cwd=project, capture_output=True,
+                            text=True, timeout=120)
+    assert result.returncode != 0
+    lines = [line for line in result.stderr.splitlines() if line.startswith("[reports]")]
+    assert lines == ["[reports] notebooks/runs/03_flight_and_jump/my run.yaml: a run's name (the file's name less "
+                     ".yaml) may hold letters, digits, '_' and '-' only", "[reports] stopped before any notebook ran"]
+    assert "No rule to make target" not in result.stderr and not (project / "reports" / "notebooks").exists()

@@ -32,6 +32,7 @@ import ast
 import contextlib
 import json
 import os
+import re
 import shutil
 import sys
 import tempfile
@@ -140,9 +141,33 @@ def run_files(runs_dir: Path) -> list[Path]:
     return sorted(Path(runs_dir).glob("*/*.yaml"))
 
 
+#: A run's file and its notebook's folder are named with these characters only: make splits names at spaces
+#: and reads ``:``, ``#``, ``%``, ``$`` and ``;`` itself; ``.`` would clash with ``runs/<run>.<part>.json``.
+NAME = re.compile(r"[A-Za-z0-9_-]+")
+ALLOWED = "letters, digits, '_' and '-'"
+
+
+def bad_names(runs_dir: Path) -> list[str]:
+    """One line per file or folder under ``runs_dir`` whose name the build cannot use."""
+    problems = []
+    for path in sorted(Path(runs_dir).rglob("*")):
+        relative = path.relative_to(runs_dir)
+        if path.is_dir():
+            if len(relative.parts) == 1 and not NAME.fullmatch(path.name):
+                problems.append(f"{path}/: a folder of runs is named after its notebook, with {ALLOWED} only")
+            continue
+        if len(relative.parts) != 2 or path.suffix != ".yaml":
+            problems.append(f"{path}: not a run file; a run file is {runs_dir}/<notebook>/<run>.yaml")
+        elif not NAME.fullmatch(path.stem):
+            problems.append(f"{path}: a run's name (the file's name less .yaml) may hold {ALLOWED} only")
+    return problems
+
+
 def check_runs(runs_dir: Path, notebooks_dir: Path) -> list[str]:
     """Every problem of the run files, one line each (empty: all good)."""
-    problems, owner = [], {}
+    problems, owner = bad_names(runs_dir), {}
+    if problems:
+        return problems
     for run_file in run_files(runs_dir):
         notebook = notebooks_dir / f"{run_file.parent.name}.ipynb"
         if not notebook.exists():
@@ -266,6 +291,10 @@ def owners(reports: Path) -> dict[str, str]:
 def main(notebook: str, parameters_file: str, reports: str) -> int:
     notebook, parameters_file, reports = Path(notebook), Path(parameters_file), Path(reports).resolve()
     run = parameters_file.stem
+    if not NAME.fullmatch(run):
+        print(f"[reports] {parameters_file}: a run's name (the file's name less .yaml) may hold {ALLOWED} only",
+              file=sys.stderr)
+        return 2
     try:
         parameters = read_run_file(parameters_file, notebook)
     except RunFileError as error:

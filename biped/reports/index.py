@@ -197,7 +197,10 @@ nominal figures for a robot of this size: <code>biped.analysis.checks.CheckLimit
 jumps fail it by construction.</p>"""
 
 
-def _figure(reports: Path, stem: str, caption: str, css: str = "") -> str:
+def _figure(reports: Path | None, stem: str, caption: str, css: str = "") -> str:
+    """A figure of ``reports/figures/``; nothing when ``reports`` is None (the figures are in their chapters)."""
+    if reports is None:
+        return ""
     png = reports / "figures" / f"{stem}.png"
     if not png.exists():
         return ""
@@ -419,8 +422,8 @@ def _torso(runs: dict) -> str:
             f"longer jump.</p>")
 
 
-def _recordings(reports: Path) -> str:
-    items = "".join(f"<li><a href='{e(p.relative_to(reports).as_posix())}'>{e(p.name)}</a> "
+def _recordings(reports: Path, prefix: str = "") -> str:
+    items = "".join(f"<li><a href='{e(prefix + p.relative_to(reports).as_posix())}'>{e(p.name)}</a> "
                     f"<code>make view RUN={e(p.stem)}</code></li>"
                     for p in sorted((reports / "recordings").glob("*.rrd")))
     return (f"<h2 id='recordings'>The recordings</h2><p>Every jump as a Rerun recording: every link's pose at every "
@@ -434,102 +437,203 @@ def _files(reports: Path, folder: str, suffix: str) -> list[Path]:
     return sorted((reports / folder).glob(f"*{suffix}")) if (reports / folder).is_dir() else []
 
 
-STYLE = """
-body { font-family: sans-serif; max-width: 1250px; margin: 2em auto; padding: 0 1em; color: #222; line-height: 1.45; }
-h2 { border-bottom: 1px solid #ddd; padding-bottom: 0.2em; margin-top: 2em; }
-table { border-collapse: collapse; margin: 1em 0; font-size: 0.88em; }
-th, td { border: 1px solid #ccc; padding: 0.3em 0.55em; text-align: right; vertical-align: top; }
-td.text, th.text { text-align: left; }
-thead th { background: #f3f3f3; text-align: center; }
-tr.paper { color: #666; font-style: italic; }
-tr.total { font-weight: bold; }
-td.ok { color: #176b1d; } td.fail { color: #b00; font-weight: bold; }
-.row { display: flex; flex-wrap: wrap; gap: 1em; }
-figure { margin: 0.5em 0; }
-figure img { max-width: 100%; border: 1px solid #ddd; }
-figure.half { width: calc(50% - 0.5em); }
-figure.animation { width: calc(25% - 0.75em); }
-figure.full { width: 100%; } figure.full img { width: 100%; }
-figcaption { font-size: 0.9em; color: #444; }
-.note, .verdict { background: #f7f7f2; border-left: 4px solid #c9b458; padding: 0.6em 1em; }
-.swatch { display: inline-block; width: 0.9em; height: 0.9em; border: 1px solid #888; margin-right: 0.4em; vertical-align: middle; }
-#notebooks li { margin-bottom: 0.5em; } .line { color: #555; font-size: 0.92em; } .run { color: #777; font-size: 0.85em; }
-#files li { display: inline-block; margin-right: 1em; }
+#: The jumps of the front page's verdict after the paper's, each where its run exists: (run, what it is).
+VERDICT_RUNS = (("safe_jump", "the safe jump"), ("safe_jump_far", "the safe jump, farther"),
+                ("optimal_jump", "the optimal jump"))
+
+
+def _largest(value):
+    """The largest of a per-joint record (``{"ankle": .., "knee": .., "hip": ..}``) or a number."""
+    if isinstance(value, dict):
+        numbers = [v for v in value.values() if isinstance(v, (int, float)) and not isinstance(v, bool)]
+        return max(numbers) if numbers else None
+    return value if isinstance(value, (int, float)) and not isinstance(value, bool) else None
+
+
+def _campaign(dynamics: dict) -> dict | None:
+    """How many of the perturbed MuJoCo replays stand, and the largest force and torque among them."""
+    cases = dynamics.get("campaign") if isinstance(dynamics, dict) else None
+    if not isinstance(cases, list) or not cases:
+        return None
+    grf = [c["peak_vertical_grf_mg"] for c in cases if isinstance(c.get("peak_vertical_grf_mg"), (int, float))]
+    torque = [t for t in (_largest(c.get("peak_torque")) for c in cases) if t is not None]
+    return {"cases": len(cases), "stand": sum(1 for c in cases if c.get("stands") is True),
+            "peak_vertical_grf_mg": max(grf) if grf else None, "peak_torque": max(torque) if torque else None}
+
+
+def verdict_rows(runs: dict) -> list[dict]:
+    """The front page's verdict, one row a jump: the paper's jumps, then :data:`VERDICT_RUNS` where their
+    runs exist. Each row: run, what, travel and paper travel (m), flight time (s), peak torque (N m, the
+    largest joint's), checks (the ``ok`` of the physical checks), stands (does it end standing: MuJoCo's
+    landing where there is one, else the landing phase's; None: nobody says) and what else is known."""
+    rows = []
+    for run, what in [(n, "the paper's jump") for n in PAPER_JUMPS] + list(VERDICT_RUNS):
+        record = runs.get(run)
+        if not isinstance(record, dict) or "foot_horizontal_distance" not in record:
+            continue
+        dynamics = record.get("dynamics") if isinstance(record.get("dynamics"), dict) else {}
+        stands, fall_time = _stands(record)
+        notes = []
+        if stands is False and isinstance(fall_time, (int, float)):
+            notes.append(f"falls {fall_time:.2f} s after touchdown in MuJoCo")
+        elif stands is False:
+            notes.append("cannot stop at touchdown")
+        campaign = _campaign(dynamics)
+        if campaign:
+            notes.append(f"stands in {campaign['stand']} of {campaign['cases']} perturbed MuJoCo replays")
+            if campaign["peak_vertical_grf_mg"] is not None:
+                notes.append(f"peak vertical force {campaign['peak_vertical_grf_mg']:.1f} m g")
+        solver = record.get("solver") if isinstance(record.get("solver"), dict) else None
+        if solver:
+            name = " ".join(str(solver[k]) for k in ("name", "version") if solver.get(k) is not None)
+            if solver.get("converged"):
+                notes.append(f"{name}: converged in {solver.get('iterations', '?')} iterations"
+                             + (f", {solver['seconds']:.1f} s" if isinstance(solver.get("seconds"), (int, float)) else "")
+                             + (f", objective {solver['objective']:.4g}" if isinstance(solver.get("objective"), (int, float))
+                                else ""))
+            else:
+                notes.append(f"{name}: did not converge")
+        rows.append({"run": run, "what": what, "travel": record.get("foot_horizontal_distance"),
+                     "paper_travel": record.get("paper", {}).get("foot_horizontal_distance"),
+                     "flight_time": record.get("flight_time"), "peak_torque": _largest(record.get("peak_torque")),
+                     "checks": record.get("checks", {}).get("ok"), "stands": stands, "notes": notes})
+    return rows
+
+
+def _verdict_table(rows: list[dict]) -> str:
+    def number(value, fmt):
+        return e(fmt.format(value)) if isinstance(value, (int, float)) and not isinstance(value, bool) else "–"
+
+    body = []
+    for r in rows:
+        stands = {True: "<td class='ok'>yes</td>", False: "<td class='fail'>no</td>"}.get(r["stands"], "<td>–</td>")
+        body.append(f"<tr id='verdict-{e(r['run'])}'><th scope='row' class='text'>{e(r['what'])} (<code>{e(r['run'])}"
+                    f"</code>)</th><td>{number(r['travel'], '{:.3f}')}</td><td>{number(r['paper_travel'], '{:.2f}')}</td>"
+                    f"<td>{number(r['flight_time'], '{:.3f}')}</td><td>{number(r['peak_torque'], '{:.0f}')}</td>"
+                    + (_cell(r["checks"]) if r["checks"] is not None else "<td>–</td>") + stands
+                    + f"<td class='text'>{e('; '.join(r['notes']))}</td></tr>")
+    return ("<table id='verdict'><thead><tr><th>jump</th><th>foot travel (m)</th><th>the paper (m)</th>"
+            "<th>flight time (s)</th><th>peak torque (N m)</th><th>physical checks</th><th>ends standing</th>"
+            f"<th>what else</th></tr></thead><tbody>{''.join(body)}</tbody></table>")
+
+
+def _headline(runs: dict) -> str:
+    """The paper's numbers beside ours, for the paper's two jumps."""
+    jumps = [n for n in PAPER_JUMPS if n in runs]
+    if not jumps:
+        return ""
+
+    def paper(run, key):
+        value = runs[run].get("paper", {}).get(key, "")
+        return "–".join(f"{v:g}" for v in value) if isinstance(value, list) else e(str(value))
+
+    rows = [("foot horizontal travel (m)", lambda r: _fmt(runs[r].get("foot_horizontal_distance"), "{:.3f}"),
+             lambda r: paper(r, "foot_horizontal_distance")),
+            ("peak foot height (m)", lambda r: _fmt(runs[r].get("foot_max_height"), "{:.3f}"),
+             lambda r: paper(r, "foot_max_height")),
+            ("flight time (s)", lambda r: _fmt(runs[r].get("flight_time"), "{:.3f}"), lambda r: ""),
+            ("peak torque knee / hip (N m)", lambda r: " / ".join(
+                _fmt(runs[r].get("peak_torque", {}).get(j), "{:.0f}") for j in ("knee", "hip")), lambda r: "")]
+    head = "".join(f"<th>{e(r)}</th><th>{e(r)}: the paper</th>" for r in jumps)
+    body = "".join(f"<tr><th scope='row' class='text'>{e(label)}</th>"
+                   + "".join(f"<td>{e(ours(r))}</td><td class='paper'>{theirs(r)}</td>" for r in jumps) + "</tr>"
+                   for label, ours, theirs in rows)
+    return f"<table id='headline'><thead><tr><th></th>{head}</tr></thead><tbody>{body}</tbody></table>"
+
+
+#: The front page's own style (the theme's tables are full width; these are compact, numbers right-aligned).
+STYLE = """<style>
+.front table { border-collapse: collapse; margin: 0.6em 0; font-size: 0.85em; }
+.front th, .front td { border: 1px solid #ccc; padding: 0.2em 0.5em; text-align: right; vertical-align: top; }
+.front td.text, .front th.text { text-align: left; }
+.front td.ok { color: #176b1d; } .front td.fail { color: #b00; font-weight: bold; } .front td.paper { color: #666; font-style: italic; }
+.front .row { display: flex; gap: 1em; } .front figure { margin: 0; width: 50%; } .front figure img { width: 100%; border: 1px solid #ddd; }
+.front figcaption { font-size: 0.85em; color: #444; }
+.front ol.chapters li { margin-bottom: 0.15em; } .front .line { color: #555; font-size: 0.9em; }
+</style>"""
+
+
+def front_page(reports: Path, results: dict, chapters: list[dict], prefix: str = "") -> str:
+    """The front page, as MyST markdown for the book: the question, the verdict, the paper's numbers and
+    ours, two animations and the chapters, one line each. ``chapters``: dicts with title, line and href;
+    ``prefix``: the path from the page to ``reports``."""
+    runs = results.get("runs", {})
+    shown = [n for n in (*PAPER_JUMPS, "config1_landing", "config2_landing") if (reports / "animations" / f"{n}.gif").exists()]
+    shown = ([n for n in shown if n in PAPER_JUMPS][:1] + [n for n in shown if n.endswith("_landing")][:1]) or shown[:2]
+    figures = "".join(
+        f"<figure><img src='{e(prefix)}animations/{e(n)}.gif' alt='animation of the jump {e(n)}'>"
+        f"<figcaption><code>{e(n)}</code>"
+        + (f": the foot lands {runs[n]['foot_horizontal_distance']:.2f} m ahead" if "foot_horizontal_distance" in runs.get(n, {}) else "")
+        + "</figcaption></figure>" for n in shown)
+    items = "".join(f"<li><a href='{e(c['href'])}'>{e(c['title'])}</a> <span class='line'>{e(c['line'])}</span></li>"
+                    for c in chapters)
+    rows = verdict_rows(runs)
+    return f"""# Forward jump of a 4-link biped
+
+{STYLE}
+
+<div class="front">
+
+**The question.** V. Janardhan and R. P. Kumar, *Kinematic Analysis of Biped Robot Forward Jump for Safe
+Locomotion*, plan a planar four-link robot's forward jump from kinematics alone: ZMP at the foot's centre,
+zero centroidal angular momentum, a prescribed rise of the centre of mass, then a ballistic flight with the foot
+landing flat. Does their jump come out as they report, and could a robot do it and land?
+
+**The verdict**, jump by jump: does it travel as planned, pass the physical checks, and end standing (in
+MuJoCo where a replay exists, else by its own landing phase)?
+
+{_verdict_table(rows) if rows else "<p>No jump has run yet.</p>"}
+
+**The paper's numbers and ours** (`make reports`, this project's defaults; every result in full:
+[the results](results.md)):
+
+{_headline(runs)}
+
+<div class="row">{figures}</div>
+
+**The chapters.** One per notebook, its runs as its pages; then the model and the project's docs.
+
+<ol class="chapters">{items}</ol>
+
+</div>
 """
 
 
-def index_page(reports: Path, results: dict, results_sha256: str = "") -> str:
-    """The HTML of ``index.html``; links are relative to ``reports``."""
-    runs = _jumps(results["runs"])
-    link = lambda p: f"<a href='{e(p.relative_to(reports).as_posix())}'>{e(p.name)}</a>"  # noqa: E731
-    schematic = ("<figure class='schematic'><a href='figures/schematic.svg'><img src='figures/schematic.png' "
-                 "alt='the robot, its links, joints, coordinates and angles'></a><figcaption>The robot: links 0 (foot) "
-                 "to 3 (torso), each with its centre of mass (x<sub>i</sub>, y<sub>i</sub>) and angle φ<sub>i</sub> "
-                 "from +x; ankle, knee and hip.</figcaption></figure>"
-                 if (reports / "figures" / "schematic.png").exists() else "")
-    paper_figures = "".join(_figure(reports, s, c, "half" if s.startswith("fig3") else "full") for s, c in PAPER_FIGURES)
-    shown = {s for s, _ in PAPER_FIGURES} | {"map_phi1_Ts", "map_phi1_Ts_causes", "map_phi1_phi2",
-                                              "map_phi1_phi2_causes", "schematic"}
-    other = "".join(_figure(reports, p.stem, p.stem, "half") for p in _files(reports, "figures", ".png")
-                    if p.stem not in shown and not p.stem.startswith("obstacle_"))
-    files = "".join(f"<li>{link(p)}</li>" for p in _files(reports, "data", ".npz"))
-    files += f"<li>{link(reports / 'results.json')}</li>"  # written with this page
-    files += "".join(f"<li>{link(p)}</li>" for p in (reports / "bench.json",) if p.exists())
-    return f"""<!DOCTYPE html>
-<html lang="en"><head><meta charset="utf-8">
-<meta name="results-sha256" content="{results_sha256}">
-<title>Forward jump of a 4-link biped: reports</title>
-<style>{STYLE}</style></head>
-<body>
-<h1>Forward jump of a 4-link biped: a companion to the paper</h1>
-<p>V. Janardhan and R. P. Kumar, <i>Kinematic Analysis of Biped Robot Forward Jump for Safe Locomotion</i>, plan a
-forward jump of a planar biped of four links (foot, shank, thigh, torso) purely from kinematics: in the support
-phase the foot rests flat, the zero-moment point stays at the foot's centre, the centroidal angular momentum stays
-zero and the centre of mass rises with a prescribed vertical acceleration; in the flight the centre of mass flies
-ballistically, the foot follows planned polynomials so that it lands flat and at rest, and the angular momentum
-stays zero. They report the jumps from two initial postures (1.22 m and 0.5 m of foot travel). These pages are
-this repository's reproduction: the paper's equations derived in SymPy, both phases integrated with RK4, the
-paper's figures rebuilt, and what the paper leaves for later: physical checks, joint torques, maps of jumps and the
-jump over a given obstacle. Every page here was made by <code>make reports</code>, offline, from the notebooks in
-<code>notebooks/</code>.</p>
-{schematic}
-{_animations(reports, results["runs"])}
-<h2 id='figures-paper'>The paper's figures</h2>
-<p>Click a figure for its SVG. Figs. 4 and 5 are drawn at one scale; the orange arrow marks the foot's travel.</p>
-<div class='row'>{paper_figures}</div>
-<h2 id='results-heading'>Results</h2>
-<p>Each jump beside the paper's values (in italics); the invariants (constraints, |H<sub>cm</sub>|, |ZMP|) are
-numerical residuals, which the model requires to be zero.</p>
-{_results_table(runs)}
-{_torso(runs)}
-<h2 id='checks-heading'>Physical checks</h2>
-<p>What the paper did not ask: could a real robot do this jump? One row per check, one column per jump.</p>
-{_checks_table(runs)}
-{_dynamics(results["runs"])}
-<h2 id='notebooks-heading'>The notebooks, in reading order</h2>
-{_notebooks(reports)}
-{_calibration(results)}
-{_jump_map(reports, results)}
-{_obstacle(reports, results)}
-{_recordings(reports)}
-<h2 id='files-heading'>Data and other figures</h2>
-<ul id='files'>{files}</ul>
-<div class='row' id='figures'>{other}</div>
-</body></html>
-"""
+def results_page(reports: Path, results: dict, prefix: str = "") -> str:
+    """Every result in full, as MyST markdown for the book: the jumps against the paper, the checks, MuJoCo
+    and the landing, the calibration, the map of jumps, the obstacle targets, the recordings and the data
+    files (the figures are in their chapters). ``prefix``: the path from the page to ``reports``."""
+    runs = _jumps(results.get("runs", {}))
+    files = "".join(f"<li><a href='{e(prefix + p.relative_to(reports).as_posix())}'>{e(p.name)}</a></li>"
+                    for p in _files(reports, "data", ".npz"))
+    files += f"<li><a href='{e(prefix)}results.json'>results.json</a></li>"
+    parts = ["# The results in full", STYLE, '<div class="front">',
+             "## The jumps against the paper",
+             "Each jump beside the paper's values (in italics); the invariants (constraints, |H<sub>cm</sub>|, |ZMP|) "
+             "are numerical residuals, which the model requires to be zero.",
+             _results_table(runs), _torso(runs),
+             "## Physical checks", "What the paper did not ask: could a real robot do this jump?", _checks_table(runs)]
+    for section in (_dynamics(results.get("runs", {})), _calibration(results), _jump_map(None, results),
+                    _obstacle(None, results), _recordings(reports, prefix)):
+        if section:
+            heading = re.match(r"<h2 id='([^']+)'>(.*?)</h2>", section)
+            if heading:
+                parts.append(f"({heading.group(1)})=\n## {re.sub('<[^>]+>', '', heading.group(2))}")
+                section = section[heading.end():]
+            parts.append(section)
+    parts += ["## Data", f"<ul id='files'>{files}</ul>", "</div>"]
+    return "\n\n".join(p for p in parts if p) + "\n"
 
 
 def build(reports: Path) -> None:
-    """Write ``results.json`` and ``index.html`` as a set (see the module docstring)."""
+    """Write ``results.json`` (see the module docstring); tools/book.py makes the pages from it."""
     reports = Path(reports)
-    results = collect(reports)
-    text = json.dumps(results, indent=2) + "\n"
-    page = index_page(reports, results, hashlib.sha256(text.encode()).hexdigest())
-    write_set(reports, {"results.json": lambda p: p.write_text(text), "index.html": lambda p: p.write_text(page)})
+    text = json.dumps(collect(reports), indent=2) + "\n"
+    write_set(reports, {"results.json": lambda p: p.write_text(text)})
 
 
 if __name__ == "__main__":
     if len(sys.argv) != 2:
         sys.exit("usage: python -m biped.reports.index REPORTS_DIR")
     build(Path(sys.argv[1]))
-    print(f"[reports] wrote {sys.argv[1]}/results.json and {sys.argv[1]}/index.html")
+    print(f"[reports] wrote {sys.argv[1]}/results.json")
