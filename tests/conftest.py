@@ -31,7 +31,6 @@ def case(request):
 
 
 # -- notebooks run headless, once per test session, with smoke parameters ----------------------------
-import shutil  # noqa: E402
 import subprocess  # noqa: E402
 import sys  # noqa: E402
 from pathlib import Path  # noqa: E402
@@ -54,13 +53,13 @@ def run_notebook(notebook: Path, parameters: dict, reports: Path, run: str):
 
 @pytest.fixture(scope="session")
 def smoke_reports(tmp_path_factory):
-    """A reports/ folder made by every notebook run with ``smoke: true``, its HTML reports (with the
-    MathJax copy, as `make reports` makes them) and its index."""
+    """A reports/ folder made by every notebook run with ``smoke: true``, results.json and the book (with the
+    MathJax copy), as `make reports` makes them."""
     from biped.reports.index import build
 
     sys.path.insert(0, str(ROOT / "tools"))
+    import book
     from copy_mathjax import copy
-    from report_html import convert
 
     reports = tmp_path_factory.mktemp("smoke") / "reports"
     for run_file in RUN_FILES:
@@ -69,10 +68,8 @@ def smoke_reports(tmp_path_factory):
         result = run_notebook(notebook, parameters, reports, run_file.stem)
         assert result.returncode == 0, f"{notebook.name} ({run_file.stem}) failed:\n{result.stderr[-3000:]}"
     copy(reports / "mathjax")
-    shutil.copy(ROOT / "MODEL.md", reports / "MODEL.md")  # as the Makefile's reports/MODEL.md rule
-    for executed in sorted((reports / "notebooks").glob("*.ipynb")):
-        convert(executed, reports / "html" / f"{executed.stem}.html")
     build(reports)
+    book.build(reports)
     return reports
 
 

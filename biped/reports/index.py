@@ -575,7 +575,7 @@ def front_page(reports: Path, results: dict, chapters: list[dict], prefix: str =
 <div class="front">
 
 **The question.** V. Janardhan and R. P. Kumar, *Kinematic Analysis of Biped Robot Forward Jump for Safe
-Locomotion*, plan a planar four-link robot's forward jump from kinematics alone: ZMP at the foot's centre,
+Locomotion*, plan a planar four-link robot's forward jump from kinematics alone: the zero-moment point (ZMP) at the foot's centre,
 zero centroidal angular momentum, a prescribed rise of the centre of mass, then a ballistic flight with the foot
 landing flat. Does their jump come out as they report, and could a robot do it and land?
 
