@@ -5,7 +5,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: test reports bench clean distclean venv generate schematic
+.PHONY: test reports bench clean distclean venv generate schematic lab
 
 venv: $(STAMP)
 
@@ -117,7 +117,17 @@ RUN ?= config1
 WEB_PORT ?= 9090
 GRPC_PORT ?= 9876
 
-.PHONY: view serve
+.PHONY: view serve lab
+
+# `make lab`: JupyterLab from .venv on 127.0.0.1, opening notebooks/ on the project's kernel (the python3 kernel
+# of .venv, which imports this checkout's biped). biped.reports.recording.show draws the Rerun viewer inline
+# with the rerun-notebook package's own files, served from this machine (no internet needed).
+LAB_PORT ?= 8888
+lab: $(STAMP)
+	$(VENV)/bin/jupyter-lab --no-browser --ServerApp.ip=127.0.0.1 --ServerApp.port=$(LAB_PORT) \
+	    --ServerApp.root_dir=$(CURDIR) --LabApp.default_url=/lab/tree/notebooks \
+	    --LabApp.check_for_updates_class=jupyterlab.NeverCheckForUpdate --LabApp.news_url=None \
+	    $(if $(filter 0,$(shell id -u)),--allow-root)
 
 view: $(STAMP)
 	@test -f $(RECORDINGS)/$(RUN).rrd || { echo "no $(RECORDINGS)/$(RUN).rrd: 'make reports' builds the recordings" \

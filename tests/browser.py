@@ -168,14 +168,14 @@ def open_page(url: str, *, width: int = 1600, height: int = 1000, timeout: float
     log : path, optional
         Where Chromium's own output goes (default: discarded).
     offline : bool
-        Make every host but 127.0.0.1 unreachable (names do not resolve), as on a machine without a network.
+        Make every host but this one (127.0.0.1, localhost) unreachable (names do not resolve), as on a machine without a network.
     """
     executable = chromium()
     if executable is None:
         raise BrowserError(f"chromium is not installed ({CHROMIUM}); apt-get install -y chromium")
     profile = Path(tempfile.mkdtemp(prefix="chromium-profile-"))
     output = open(log, "wb") if log is not None else subprocess.DEVNULL
-    rules = ["--host-resolver-rules=MAP * ~NOTFOUND, EXCLUDE 127.0.0.1"] if offline else []
+    rules = ["--host-resolver-rules=MAP * ~NOTFOUND, EXCLUDE 127.0.0.1, EXCLUDE localhost"] if offline else []
     command = [executable, *FLAGS, *rules, f"--user-data-dir={profile}", "--remote-debugging-port=0",
                f"--window-size={width},{height}", "about:blank"]
     process = subprocess.Popen(command, stdin=subprocess.DEVNULL, stdout=output, stderr=subprocess.STDOUT,

@@ -442,21 +442,28 @@ def _write_error(path, error) -> OSError:
     return OSError(errno.EIO, f"the recording could not be written ({error})", str(path))
 
 
-def show(trajectory: Trajectory, name: str, *, width: int = 1100, height: int = 700):
-    """Show the jump inline in a notebook; never blocks, so it is safe under papermill.
+#: Where the notebook viewer's JavaScript and WebAssembly come from unless ``RERUN_NOTEBOOK_ASSET`` says
+#: otherwise: a small server in the kernel, on localhost, serving the files of the installed ``rerun-notebook``
+#: package (pinned at rerun-sdk's version in environment.txt). The package's own default is a CDN.
+NOTEBOOK_ASSETS = "serve-local"
 
-    The data goes to a stream of its own (same application and recording id as the file): the
-    notebook viewer replaces a stream's sinks, so it must not share one with :func:`write_recording`.
-    Uses the ``rerun-notebook`` widget when installed, else Rerun's self-contained HTML viewer,
-    which is returned for display.
+
+def show(trajectory: Trajectory, name: str, *, width: int = 1100, height: int = 700):
+    """Show the jump inline in a notebook with the ``rerun-notebook`` widget, offline; never blocks, so it
+    is safe under papermill.
+
+    The widget's JavaScript and its 67 MB of WebAssembly are served from this machine
+    (:data:`NOTEBOOK_ASSETS`), not from Rerun's CDN, so the viewer draws without internet. The data goes to a
+    stream of its own (same application and recording id as the file): the notebook viewer replaces a
+    stream's sinks, so it must not share one with :func:`write_recording`.
     """
+    os.environ.setdefault("RERUN_NOTEBOOK_ASSET", NOTEBOOK_ASSETS)
+    import rerun_notebook
+
+    if str(rerun_notebook.ESM_MOD).startswith("https://app.rerun.io"):
+        raise RuntimeError("rerun_notebook was imported before biped.reports.recording.show and loads the viewer "
+                           "from app.rerun.io: restart the kernel, or set RERUN_NOTEBOOK_ASSET=serve-local first")
     stream = new_stream(name)
-    try:
-        import rerun_notebook  # noqa: F401
-    except ImportError:
-        log_jump(trajectory, stream, name)
-        return rr.legacy_notebook_show(width=width, height=height, blueprint=blueprint(trajectory),
-                                       recording=stream)
     rr.notebook_show(width=width, height=height, blueprint=blueprint(trajectory), recording=stream)
     log_jump(trajectory, stream, name)
     return None

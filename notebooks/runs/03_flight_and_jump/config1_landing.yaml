@@ -7,4 +7,4 @@ touchdown_height: 0.55
 drop: 0.25
 rise: 0.4
 rise_time: 0.8
-inline_viewer: false  # make reports writes the .rrd; the inline viewer needs app.rerun.io
+inline_viewer: false  # make reports writes the .rrd; the inline viewer is for Jupyter (make lab)
