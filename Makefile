@@ -38,7 +38,7 @@ schematic: $(STAMP)
 # what they import: reports/.build/deps.mk, made by tools/notebook_deps.py) and the environment, so a
 # second `make reports` runs nothing and editing one module reruns only the notebooks that use it.
 # tools/run_notebook.py stages a run's products and moves them into reports/ as a set when every cell has
-# run; tools/report_html.py makes the HTML a reader sees, with math typeset by the MathJax copy in
+# run; tools/book.py makes the book a reader sees (Sphinx), with math typeset by the MathJax copy in
 # reports/mathjax/ (from the jupyter-server-mathjax package), so the reports read offline.
 export PYTHONHASHSEED := 0
 export MPLBACKEND := Agg

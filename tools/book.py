@@ -279,6 +279,14 @@ def build(reports: Path, quiet: bool = True) -> None:
     status = build_main(arguments)
     if status:
         raise SystemExit(f"[reports] the book did not build (sphinx-build exited {status}; its warnings are above)")
+    # Sphinx leaves the page of a removed source (a deleted run file's run) in place: remove it
+    book = reports / "book"
+    kept = {d.relative_to(src).with_suffix(".html").as_posix() for d in src.rglob("*") if d.suffix in (".md", ".ipynb")}
+    kept |= {"search.html", "genindex.html"}
+    for page in sorted(book.rglob("*.html")):
+        relative = page.relative_to(book)
+        if relative.parts[0] not in ("_static", "_images", "_sources") and relative.as_posix() not in kept:
+            page.unlink()
     sha = hashlib.sha256((reports / "results.json").read_bytes()).hexdigest()
     write_if_changed(reports / "index.html", REDIRECT.format(sha=sha))
     os.utime(reports / "index.html")  # make's target: newer than what it was made from, even when unchanged

@@ -1,14 +1,14 @@
-"""The reports' front matter: ``results.json`` and ``index.html`` from what the notebook runs wrote.
+"""The reports' front matter: ``results.json``, and the book's front page and results page computed from it.
 
 ``python -m biped.reports.index REPORTS_DIR`` reads ``REPORTS_DIR/runs/*.json`` (one per run, written by the
 notebooks) and writes ``REPORTS_DIR/results.json`` (every jump under ``"runs"``, keyed by run name, and
-the other runs' records under their own names) and ``REPORTS_DIR/index.html``, the front page: what this
-is, the robot, the jumps animated, the paper's figures, the results and the checks explained, the
-notebooks in reading order, the calibration, the jump map, the obstacle targets, what the MuJoCo and
-landing runs found (where those runs exist), the recordings and every file. Both are deterministic (the
-same runs give the same bytes) and written as a set (:func:`biped.io.outputs.write_set`), and
-``index.html`` carries the SHA-256 of the ``results.json`` it was made with (``<meta name="results-sha256">``),
-so a reader can tell the two belong together.
+the other runs' records under their own names), deterministically (the same runs give the same bytes).
+
+tools/book.py makes the book's pages from it with :func:`front_page` (the question, the verdict of
+:func:`verdict_rows`, the paper's numbers and ours, two animations, the chapters) and :func:`results_page`
+(every result in full: the results and checks tables, MuJoCo and the landing, the calibration, the map of
+jumps, the obstacle targets, the recordings and the data files). Both return MyST markdown with HTML tables;
+what they say is computed here, from the records, and nothing here reads a notebook.
 """
 
 from __future__ import annotations
