@@ -18,7 +18,7 @@ only what changed: editing one notebook rebuilds that notebook's pages):
   papermill's injected cell removed, the ``parameters`` cell replaced by a table of this run's values, the
   exercises' ``solution`` cells folded away (``hide-cell``), stderr and widget state left out (widget state
   would make myst-nb load require.js and the widget manager from another host);
-- ``model.md`` and ``docs/*.md``: MODEL.md and the docs pages, their links to other pages of the book kept
+- ``MODEL.md`` and ``docs/*.md``: the repository's MODEL.md and docs pages, their links to other pages of the book kept
   and their links to source files made plain text (the book does not hold the sources).
 
 Every "eq. (N)" (and "eqs. (N)-(M)", "eq. N") in a page other than the derivation's becomes a link to

@@ -438,7 +438,7 @@ def _files(reports: Path, folder: str, suffix: str) -> list[Path]:
 
 
 #: The jumps of the front page's verdict after the paper's, each where its run exists: (run, what it is).
-VERDICT_RUNS = (("safe_jump", "the safe jump"), ("safe_jump_far", "the safe jump, farther"),
+VERDICT_RUNS = (("config1_landing", "the landing-aware jump"), ("safe_jump", "the safe jump"), ("safe_jump_far", "the safe jump, farther"),
                 ("optimal_jump", "the optimal jump"))
 
 
