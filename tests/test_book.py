@@ -89,6 +89,10 @@ def test_the_book_has_a_chapter_per_notebook_with_its_runs_and_the_docs(smoke_re
     assert "book/index.html" in index
 
 
+def test_sphinx_warns_of_nothing_in_a_full_build(smoke_reports):
+    assert (smoke_reports / ".build" / "book" / "warnings.txt").read_text() == ""
+
+
 def test_every_link_of_every_page_resolves_inside_the_reports_folder(smoke_reports):
     """Each href and src of each page: a file in the reports folder, and its #fragment an id of that page."""
     checked = fragments = 0
@@ -135,9 +139,11 @@ def test_run_pages_leave_out_the_injected_cell_stderr_build_paths_and_show_their
 
 
 def test_link_equations_leaves_code_math_and_links_alone():
-    linked = book.link_equations("eq. (12) and eqs. (19)-(20), `eq. (3)`, $eq. (4)$, [eq. (5)](x.md), eq. (22)",
-                                 "docs/a.md", "01_derivation/derivation.html")
-    assert linked.count('class="eq-link"') == 2
+    linked = book.link_equations("eq. (12) and eqs. (19)-(20), `eq. (3)`, $eq. (4)$, [eq. (5)](x.md), eq. (22), "
+                                 "(eq. 3) (eqs. 15-16)", "docs/a.md", "01_derivation/derivation.html")
+    assert linked.count('class="eq-link"') == 4
+    assert '(<a class="eq-link" href="../01_derivation/derivation.html#eq-3">eq. 3</a>)' in linked
+    assert '(<a class="eq-link" href="../01_derivation/derivation.html#eq-15">eqs. 15-16</a>)' in linked
     assert '<a class="eq-link" href="../01_derivation/derivation.html#eq-12">eq. (12)</a>' in linked
     assert 'href="../01_derivation/derivation.html#eq-19">eqs. (19)-(20)</a>' in linked
     assert "`eq. (3)`" in linked and "$eq. (4)$" in linked and "[eq. (5)](x.md)" in linked and "eq. (22)" in linked

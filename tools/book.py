@@ -4,7 +4,9 @@
 
 Writes the book's sources into ``REPORTS_DIR/.build/book/src/`` and builds them with Sphinx (config:
 ``book/conf.py``; doctrees in ``REPORTS_DIR/.build/book/doctrees/``) into ``REPORTS_DIR/book/``, then writes
-``REPORTS_DIR/index.html``, which sends the reader to ``book/index.html``.
+``REPORTS_DIR/index.html``, which sends the reader to ``book/index.html``. Sphinx's warnings (a broken
+reference, say) are printed and kept in ``REPORTS_DIR/.build/book/warnings.txt``; they do not stop the build
+(tests/test_book.py requires none in a full build, and follows every link).
 
 The sources, each written only when its bytes change (so that Sphinx, which compares file times, rereads
 only what changed: editing one notebook rebuilds that notebook's pages):
@@ -55,7 +57,8 @@ NOT_SHOWN = ("output", "cache")
 WIDGET = "application/vnd.jupyter.widget-view+json"
 
 #: "eq. (12)", "Eq. 12", "eqs. (19)-(20)", "eqs. 15-16": the first number is the link's target.
-EQUATION = re.compile(r"\b([Ee]qs?\.)(\s|&nbsp;)\(?([0-9]{1,2})\)?(?:(\s?[-–]\s?|\sand\s|,\s)\(?([0-9]{1,2})\)?)?")
+EQUATION = re.compile(r"\b[Ee]qs?\.(?:\s|&nbsp;)(?:\((?P<a>[0-9]{1,2})\)|(?P<b>[0-9]{1,2})(?![0-9]))"
+                      r"(?:(?:\s?[-–]\s?|\sand\s|,\s)(?:\((?P<c>[0-9]{1,2})\)|(?P<d>[0-9]{1,2})(?![0-9])))?")
 
 #: Pieces of markdown an equation link must not go into: code, math, links, HTML tags, headings' anchors.
 PROTECTED = re.compile(r"(```.*?```|`[^`\n]*`|\$\$.*?\$\$|\$[^$\n]*\$|!?\[[^\]]*\]\([^)]*\)|<a\b.*?</a>|<[^>\n]+>)",
@@ -80,10 +83,10 @@ def link_equations(markdown: str, page: str, target: str) -> str:
     href = posixpath.relpath(target, posixpath.dirname(page) or ".")
 
     def linked(match):
-        number = int(match.group(3))
-        if not 1 <= number <= 21 or (match.group(5) and not 1 <= int(match.group(5)) <= 21):
+        first, last = match.group("a") or match.group("b"), match.group("c") or match.group("d")
+        if not all(1 <= int(n) <= 21 for n in (first, last) if n):
             return match.group(0)
-        return f'<a class="eq-link" href="{href}#eq-{number}">{match.group(0)}</a>'
+        return f'<a class="eq-link" href="{href}#eq-{int(first)}">{match.group(0)}</a>'
 
     pieces = PROTECTED.split(markdown)
     return "".join(p if i % 2 else EQUATION.sub(linked, p) for i, p in enumerate(pieces))
@@ -275,10 +278,10 @@ def build(reports: Path, quiet: bool = True) -> None:
     src = reports / ".build" / "book" / "src"
     sources(reports, src)
     arguments = ["-b", "html", "-c", str(ROOT / "book"), "-d", str(reports / ".build" / "book" / "doctrees"),
-                 "-W", "--keep-going", "-j", "1"] + (["-q"] if quiet else []) + [str(src), str(reports / "book")]
+                 "-w", str(reports / ".build" / "book" / "warnings.txt"), "-j", "1"] + (["-q"] if quiet else []) + [str(src), str(reports / "book")]
     status = build_main(arguments)
     if status:
-        raise SystemExit(f"[reports] the book did not build (sphinx-build exited {status}; its warnings are above)")
+        raise SystemExit(f"[reports] the book did not build (sphinx-build exited {status}; its errors are above)")
     # Sphinx leaves the page of a removed source (a deleted run file's run) in place: remove it
     book = reports / "book"
     kept = {d.relative_to(src).with_suffix(".html").as_posix() for d in src.rglob("*") if d.suffix in (".md", ".ipynb")}

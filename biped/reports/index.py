@@ -543,7 +543,7 @@ def _headline(runs: dict) -> str:
 
 #: The front page's own style (the theme's tables are full width; these are compact, numbers right-aligned).
 STYLE = """<style>
-.front table { border-collapse: collapse; margin: 0.6em 0; font-size: 0.85em; }
+.front table { border-collapse: collapse; margin: 0.6em 0; font-size: 0.85em; display: block; overflow-x: auto; max-width: 100%; }
 .front th, .front td { border: 1px solid #ccc; padding: 0.2em 0.5em; text-align: right; vertical-align: top; }
 .front td.text, .front th.text { text-align: left; }
 .front td.ok { color: #176b1d; } .front td.fail { color: #b00; font-weight: bold; } .front td.paper { color: #666; font-style: italic; }
