@@ -293,6 +293,7 @@ def build(reports: Path, quiet: bool = True) -> None:
     sha = hashlib.sha256((reports / "results.json").read_bytes()).hexdigest()
     write_if_changed(reports / "index.html", REDIRECT.format(sha=sha))
     os.utime(reports / "index.html")  # make's target: newer than what it was made from, even when unchanged
+    print(f"[reports] wrote the book: {reports / 'book' / 'index.html'} ({len(list(book.rglob('*.html')))} pages)")
 
 
 if __name__ == "__main__":
