@@ -1,9 +1,11 @@
+import dataclasses
 import math
 
 import numpy as np
 import pytest
 
-from biped.analysis.checks import CheckLimits, check_jump, evaluate, joint_flexion, summary
+from biped.analysis.checks import CheckLimits, averaged_peak, check_jump, evaluate, joint_flexion, summary
+from biped.analysis.limits import PRESETS, preset, scaled
 
 from conftest import jump
 
@@ -29,7 +31,11 @@ def test_required_friction_is_the_com_direction(case):
 
 def test_paper_jumps_pass_the_ground_checks_not_the_actuators(case):
     checks = check_jump(jump(case))
-    assert checks["zmp_inside_support"] and checks["joint_limits_ok"] and checks["grf_ok"]
+    assert checks["zmp_inside_support"] and checks["grf_ok"]
+    # the paper's posture folds the torso onto the thigh (hip flexion pi): beyond h1's 2.5 rad, within the
+    # geometric preset's pi
+    assert checks["hip_max_flexion"] == pytest.approx(math.pi, abs=1e-9) and not checks["joint_limits_ok"]
+    assert check_jump(jump(case), PRESETS["geometric"])["joint_limits_ok"]
     assert checks["unilateral_contact"] and checks["friction_ok"] and checks["above_ground"]
     # the knee turns faster than a Unitree H1's (14 rad/s): the actuator check, and so ok, fails
     assert checks["peak_speed_knee"] > CheckLimits().knee_speed and not checks["speed_ok"] and not checks["ok"]
@@ -75,7 +81,8 @@ def test_actuator_checks_compare_inverse_dynamics_with_the_limits():
     assert checks["peak_torque_hip"] == pytest.approx(np.max(np.abs(loads.torque[:, 2])), rel=1e-12)
     assert checks["peak_power_knee"] == pytest.approx(np.max(np.abs(loads.power[:, 1])), rel=1e-12)
     assert checks["peak_speed_knee"] == pytest.approx(np.max(np.abs(r.qd[:, 8] - r.qd[:, 5])), rel=1e-12)
-    generous = CheckLimits(**{f"{j}_{k}": 1e6 for j in ("ankle", "knee", "hip") for k in ("torque", "speed", "power")})
+    generous = dataclasses.replace(PRESETS["geometric"], **{f"{j}_{k}": 1e6 for j in ("ankle", "knee", "hip")
+                                                            for k in ("torque", "speed", "power")})
     assert check_jump(r, generous)["actuators_ok"] and check_jump(r, generous)["ok"]
     tight = CheckLimits(hip_torque=200.0)  # one H1 hip: the paper's 230 N m is beyond it
     assert not check_jump(r, tight)["torque_ok"]
@@ -83,3 +90,41 @@ def test_actuator_checks_compare_inverse_dynamics_with_the_limits():
         CheckLimits(knee_torque=0.0)
     # a summary without inverse dynamics (the batched engine's) leaves the actuator checks out
     assert "actuators_ok" not in evaluate(summary(r), r.params.l0, r.params.total_mass * r.params.g)
+
+
+def test_presets_hold_the_h1_numbers_and_the_default_is_h1():
+    h1 = PRESETS["h1"]
+    assert CheckLimits() == h1 == preset("h1")
+    assert (h1.ankle_torque, h1.knee_torque, h1.hip_torque) == (80.0, 600.0, 400.0)  # two H1 legs
+    assert (h1.ankle_speed, h1.knee_speed, h1.hip_speed) == (9.0, 14.0, 23.0)
+    assert (h1.ankle_power, h1.knee_power, h1.hip_power) == (180.0, 2100.0, 2300.0)
+    assert (h1.knee_max, h1.hip_max, h1.max_grf, h1.grf_window) == (2.05, 2.5, 3.5, 0.005)
+    with pytest.raises(ValueError, match="unknown preset 'h2'"):
+        preset("h2")
+    double = scaled(h1, 2.0)
+    assert double.hip_torque == 800.0 and double.knee_power == 4200.0 and double.knee_speed == 14.0
+    with pytest.raises(ValueError, match="factor"):
+        scaled(h1, 0.0)
+    with pytest.raises(ValueError, match="grf_window"):
+        CheckLimits(grf_window=-1.0)
+
+
+def test_averaged_peak_of_a_spike_and_of_a_plateau():
+    t = np.linspace(0.0, 0.1, 101)  # 1 ms samples
+    spike = np.where(np.abs(t - 0.05) < 1e-9, 1000.0, 0.0)  # a triangle of 2 ms base
+    area = np.trapezoid(spike, t)
+    assert averaged_peak(t, spike, 0.005) == pytest.approx(area / 0.005, rel=1e-12)  # the whole spike in a window
+    assert averaged_peak(t, spike, 0.0) == 1000.0
+    plateau = np.where((t > 0.02) & (t < 0.08), 500.0, 0.0)
+    assert averaged_peak(t, plateau, 0.005) == pytest.approx(500.0, rel=1e-12)
+    ramp = t * 1000.0  # the mean over the last 5 ms of a line is its value 2.5 ms before the end
+    assert averaged_peak(t, ramp, 0.005) == pytest.approx(97.5, rel=1e-12)
+
+
+def test_landing_force_is_judged_on_the_averaged_peak():
+    r = jump("config1-paper")
+    mg = r.params.total_mass * r.params.g
+    checks = check_jump(r)
+    # the paper's stance: 3 m g (eq. 12, yddot = 2 g), within h1's 3.5 m g
+    assert checks["max_vertical_grf_averaged"] == pytest.approx(3 * mg, rel=1e-6) and checks["grf_ok"]
+    assert not check_jump(r, CheckLimits(max_grf=2.9))["grf_ok"]

@@ -13,7 +13,8 @@ forces or the joints can reach the angles. The checks, each a number and a pass/
 - ``zmp_inside_support``: the ZMP within the foot, [-l0/2, l0/2] (eq. 14 puts it at 0);
 - ``min_point_height`` (m): the lowest point of the robot over the jump, >= 0 (no point below ground);
 - ``joint_limits_ok``: knee and hip flexion within :class:`CheckLimits` over the whole jump;
-- ``max_vertical_grf`` (N): the largest R_y, against ``max_grf`` weights (``grf_ok``);
+- ``max_vertical_grf`` (N): the largest R_y of the samples; ``max_vertical_grf_averaged`` (N): the
+  largest mean of R_y over ``grf_window`` s (:func:`averaged_peak`), against ``max_grf`` weights (``grf_ok``);
 - actuator limits (``actuators_ok``): each joint's peak torque (N m), speed (rad/s) and power (W)
   against :class:`CheckLimits` (``torque_ok``, ``speed_ok``, ``power_ok``). Torques and powers come from
   :mod:`biped.analysis.inverse_dynamics`; a summary without them (the batched engine's, which has no inverse
@@ -22,14 +23,10 @@ forces or the joints can reach the angles. The checks, each a number and a pass/
 The ground checks run over every sample with the foot on the ground: the stance and, if the jump has
 one, the landing phase (:mod:`biped.engine.landing`).
 
-**Actuator limits, nominal.** The defaults are those of the Unitree H1 (a 1.8 m, 47 kg electric biped;
-the closest published size to this 1.6 m, 29 kg model, with its per-joint limits public in the URDF of
-``unitreerobotics/unitree_rl_gym``, ``resources/robots/h1/urdf/h1.urdf``: hip pitch 200 N m and
-23 rad/s, knee 300 N m and 14 rad/s, ankle 40 N m and 9 rad/s). The planar model's one leg stands for
-both legs moving together (a two-footed jump), so torque limits are twice one H1 joint's; speeds are
-one joint's. The URDF gives no power: the limit is tau_max omega_max / 4, the peak power of a motor with
-a linear torque-speed line (stall torque, no-load speed). They are nominal numbers for the size of
-robot, not a model of H1 (whose legs differ from this model's).
+**Limits.** :class:`CheckLimits` and its named presets live in :mod:`biped.analysis.limits`
+(``PRESETS``, each with its source); the default is ``h1``: two Unitree H1 legs' torques, one joint's
+speeds, torque x speed / 4 for power, the knee flexed at most 2.05 rad and the hip at most 2.5 rad, and
+the vertical ground force averaged over 5 ms at most 3.5 m g (:func:`averaged_peak`).
 
 Joint angles (rad): knee flexion = phi2 - phi1 (0 with the leg straight, positive with the knee ahead of
 the ankle-hip line, as a human knee bends), hip flexion = phi2 - phi3 (0 with torso and thigh in line,
@@ -39,8 +36,7 @@ from the initial posture, so a full turn is seen as such.
 
 from __future__ import annotations
 
-import math
-from dataclasses import asdict, dataclass
+from dataclasses import asdict
 
 import numpy as np
 
@@ -48,52 +44,9 @@ from ..engine.trajectory import Trajectory
 from ..model import samples
 from ..model.kinematics import lowest_point_height
 from .inverse_dynamics import JOINTS, joint_loads
+from .limits import CheckLimits
 
-
-@dataclass(frozen=True)
-class CheckLimits:
-    """Thresholds of the physical checks.
-
-    mu : friction coefficient available at the foot (rubber on concrete: about 0.8-1.0).
-    knee_min, knee_max : knee flexion range, rad (0 straight; beyond pi the shank would pass the thigh).
-    hip_min, hip_max : hip flexion range, rad (pi: torso folded onto the thigh, where the paper starts).
-    ground_tolerance : how far below y = 0 a point may be before it counts as in the ground, m.
-    max_grf : largest vertical ground force accepted, in weights m g. 10: a nominal bound below the
-        8-19 m g of the paper's landing held in MuJoCo (issue 11); the paper's stance needs 3, the planned
-        landings of :mod:`biped.engine.landing` 7-7.5 (docs/landing.md).
-    ankle_torque, knee_torque, hip_torque : peak joint torque, N m (two Unitree H1 legs, module docstring).
-    ankle_speed, knee_speed, hip_speed : peak joint speed, rad/s (one H1 joint).
-    ankle_power, knee_power, hip_power : peak joint power, W (torque x speed / 4).
-    """
-
-    mu: float = 1.0
-    knee_min: float = 0.0
-    knee_max: float = math.pi
-    hip_min: float = -math.pi / 6
-    hip_max: float = math.pi + 1e-9
-    ground_tolerance: float = 1e-9
-    max_grf: float = 10.0
-    ankle_torque: float = 2 * 40.0
-    knee_torque: float = 2 * 300.0
-    hip_torque: float = 2 * 200.0
-    ankle_speed: float = 9.0
-    knee_speed: float = 14.0
-    hip_speed: float = 23.0
-    ankle_power: float = 2 * 40.0 * 9.0 / 4
-    knee_power: float = 2 * 300.0 * 14.0 / 4
-    hip_power: float = 2 * 200.0 * 23.0 / 4
-
-    def __post_init__(self):
-        for name, value in asdict(self).items():
-            if not (isinstance(value, (int, float)) and math.isfinite(value)):
-                raise ValueError(f"{name}: {value!r} is not a finite number")
-        if self.mu <= 0:
-            raise ValueError(f"mu: {self.mu!r} must be positive")
-        for name in ("max_grf",) + tuple(f"{j}_{k}" for j in JOINTS for k in ("torque", "speed", "power")):
-            if getattr(self, name) <= 0:
-                raise ValueError(f"{name}: {getattr(self, name)!r} must be positive")
-        if self.knee_min >= self.knee_max or self.hip_min >= self.hip_max:
-            raise ValueError("joint limits: each minimum must be below its maximum")
+__all__ = ["CheckLimits", "averaged_peak", "check_jump", "evaluate", "summary"]
 
 
 def joint_flexion(q) -> np.ndarray:
@@ -123,21 +76,52 @@ def actuator_extremes(trajectory: Trajectory, loads=None) -> dict[str, float]:
     return out
 
 
-def summary(trajectory: Trajectory, actuators: bool = False) -> dict[str, float]:
+def averaged_peak(t, force, window: float) -> float:
+    """The largest mean of ``force`` over any interval of length ``window`` s within [t0, tN] (N).
+
+    The samples are joined by straight lines (the trapezoidal rule); ``window`` 0 gives the largest
+    sample. A window longer than the record gives the mean over the whole record.
+    """
+    t, force = np.asarray(t, dtype=float), np.asarray(force, dtype=float)
+    if not window > 0:
+        return float(np.max(force))
+    if t[-1] - t[0] <= window:
+        return float(np.trapezoid(force, t) / max(t[-1] - t[0], np.finfo(float).tiny)) if len(t) > 1 else float(force[0])
+    area = np.concatenate([[0.0], np.cumsum(np.diff(t) * (force[1:] + force[:-1]) / 2)])
+
+    def cumulative(x):  # the integral from t0 to x of the piecewise-linear force
+        k = np.clip(np.searchsorted(t, x, side="right") - 1, 0, len(t) - 2)
+        h = x - t[k]
+        slope = (force[k + 1] - force[k]) / (t[k + 1] - t[k])
+        return area[k] + h * (force[k] + slope * h / 2)
+
+    # the mean over [s, s + window] is largest with an end of the interval on a sample
+    starts = np.concatenate([t[t <= t[-1] - window], t[t >= t[0] + window] - window])
+    return float(np.max((cumulative(starts + window) - cumulative(starts)) / window))
+
+
+def summary(trajectory: Trajectory, actuators: bool = False,
+            grf_window: float = CheckLimits().grf_window) -> dict[str, float]:
     """The extremes the checks compare, from one trajectory.
 
     A jump without a landing phase: :attr:`Trajectory.summary` (the engine's outcomes, the batch's
     too). With a landing phase: over the samples with the foot on the ground (stance and landing), from
     the samples here. ``actuators`` adds :func:`actuator_extremes` (inverse dynamics) and
-    ``max_vertical_grf``, which the batch has not.
+    ``max_vertical_grf`` (N), which the batch has not, and ``max_vertical_grf_averaged`` (N, the
+    largest mean of R_y over ``grf_window`` s, zero in flight: :func:`averaged_peak`).
     """
     r = trajectory
+
+    def forces():
+        return {"max_vertical_grf": float(np.max(r.grf[r.support][:, 1])),
+                "max_vertical_grf_averaged": averaged_peak(r.t, np.where(r.support, r.grf[:, 1], 0.0), grf_window)}
+
     if not np.any(r.landing):
-        extra = {**actuator_extremes(r), "max_vertical_grf": float(np.max(r.grf[r.support][:, 1]))} if actuators else {}
+        extra = {**actuator_extremes(r), **forces()} if actuators else {}
         return {**extra, **{name: r.summary[name] for name in EXTREMES}}
     force, loaded = r.grf[r.support], r.grf[r.loaded]  # N, (n_support, 2) and (n_loaded, 2)
     flexion = joint_flexion(r.q)
-    extra = {**actuator_extremes(r), "max_vertical_grf": float(np.max(force[:, 1]))} if actuators else {}
+    extra = {**actuator_extremes(r), **forces()} if actuators else {}
     return {**extra,
         "takeoff_vertical_grf": float(r.grf[r.takeoff_index, 1]),
         "min_vertical_grf": float(np.min(force[:, 1])),
@@ -172,7 +156,9 @@ def evaluate(extremes: dict, foot_length, weight, limits: CheckLimits = CheckLim
                     & checks["above_ground"] & checks["joint_limits_ok"])
     if "max_vertical_grf" in e:
         checks["max_vertical_grf"] = e["max_vertical_grf"]
-        checks["grf_ok"] = e["max_vertical_grf"] <= limits.max_grf * np.asarray(weight)
+        judged = e.get("max_vertical_grf_averaged", e["max_vertical_grf"])
+        checks["max_vertical_grf_averaged"] = judged
+        checks["grf_ok"] = judged <= limits.max_grf * np.asarray(weight)
         checks["ok"] = checks["ok"] & checks["grf_ok"]
     if all(f"peak_{k}_{j}" in e for k in ("torque", "speed", "power") for j in JOINTS):
         for kind in ("torque", "speed", "power"):
@@ -191,7 +177,8 @@ def evaluate(extremes: dict, foot_length, weight, limits: CheckLimits = CheckLim
 def check_jump(trajectory: Trajectory, limits: CheckLimits = CheckLimits()) -> dict:
     """Every check of one jump as plain Python values (for results.json's ``"checks"``)."""
     p = trajectory.params
-    checks = evaluate(summary(trajectory, actuators=True), p.l0, p.total_mass * p.g, limits)
+    checks = evaluate(summary(trajectory, actuators=True, grf_window=limits.grf_window), p.l0, p.total_mass * p.g,
+                      limits)
     record = {k: (bool(v) if v.dtype == bool else float(v)) for k, v in checks.items()}
     record["limits"] = asdict(limits)
     return record
