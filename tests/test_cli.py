@@ -34,6 +34,10 @@ def test_jump_prints_and_writes(tmp_path, capsys):
     (["--set", "m3=abc"], "m3: 'abc' is not a number"),
     (["--set", "phi1=nan"], "phi1: nan is not finite"),
     (["--config", "7"], "config: unknown configuration"),
+    (["--drop", "0.2"], "--drop: only with --landing"),
+    (["--landing", "--drop", "-1"], "landing drop: -1.0 must be a positive finite number"),
+    (["--landing", "--rise", "x"], "rise: 'x' is not a number"),
+    (["--limits", "h2"], "--limits: unknown preset 'h2'"),
 ])
 def test_bad_values_exit_2_with_one_line_and_no_file(tmp_path, args, message):
     out = tmp_path / "out"
@@ -65,3 +69,19 @@ def test_argument_errors_are_one_line_too(tmp_path, args, message):
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and message in lines[0]
     assert not (tmp_path / "out").exists() and not (tmp_path / "escape.npz").exists()
+
+
+def test_jump_with_landing_carries_its_integration_error_and_the_checks(tmp_path, capsys):
+    # notebook 3's config2_landing: the landing phase integrated with step doubling like the rest
+    assert main(["jump", "--config", "2", "--set", "kappa_y=0.5", "--landing", "--touchdown-height", "0.5",
+                 "--rise", "0.4", "--rise-time", "0.8", "--output", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "integration error" in out and "not estimated" not in out and "checks                    FAIL" in out
+    record = json.loads((tmp_path / "config2.json").read_text())
+    error = record["integration_error"]
+    assert 0 < error["estimate"] <= record["parameters"]["tol"] and error["largest_in"]
+    assert "final_com_offset" in error["by_outcome"]  # the landing's states are in the estimate
+    assert record["landing"]["phase"] and record["landing"]["ends_standing"]
+    assert record["checks"]["limits"]["max_grf"] == 3.5 and not record["checks"]["grf_ok"]  # 7.5 m g
+    data = np.load(tmp_path / "config2.npz")
+    assert set(np.unique(data["phase"])) == {0, 1, 2}

@@ -32,6 +32,7 @@ from ..engine.trajectory import Trajectory
 from ..errors import JumpError
 from ..model.parameters import Parameters
 from .checks import CheckLimits, evaluate, summary
+from .limits import PRESETS
 from .inverse_dynamics import joint_loads
 
 #: The design variables and their bounds (rad, rad, rad, s, -).
@@ -140,11 +141,15 @@ class _Problem:
         return len(self._cache)
 
 
-def solve_jump(D: float, H: float, base: Parameters | None = None, limits: CheckLimits = CheckLimits(),
+def solve_jump(D: float, H: float, base: Parameters | None = None, limits: CheckLimits = PRESETS["geometric"],
                search_dt: float = 2e-3, tolerance: float = 1e-3, maxiter: int = 60) -> JumpDesign:
     """Find a jump that lands ``D`` m ahead over a wall of height ``H`` m at mid-flight.
 
-    Starts from ``base`` (default: configuration 1). ``tolerance`` (m) is how close the final landing
+    Starts from ``base`` (default: configuration 1). ``limits``: the constraints' thresholds, by default
+    the ``geometric`` preset of :mod:`biped.analysis.limits` (knee flexion up to pi, hip up to pi: the
+    search as it was built, starting from the paper's folded posture). Its answer is judged like every
+    jump by ``h1`` in its record, where it fails the hip range (2.5 rad) honestly; the designer
+    (:mod:`biped.analysis.design`) searches within ``h1``. ``tolerance`` (m) is how close the final landing
     must be to D, and the slack allowed on the clearance. Raises ``ValueError`` for a non-positive D or
     a negative H.
     """

@@ -14,6 +14,7 @@ from ..engine.landing import landing_record
 from ..engine.trajectory import Trajectory
 from ..model.parameters import CONFIGURATIONS
 from .checks import check_jump
+from .limits import CheckLimits
 from .inverse_dynamics import joint_loads
 
 #: What the paper reports (Sec. IV), m. Configuration 2's height is "almost the same" as configuration 1's.
@@ -31,14 +32,15 @@ def paper_configuration(params) -> str | None:
     return None
 
 
-def jump_record(trajectory: Trajectory) -> dict:
+def jump_record(trajectory: Trajectory, limits: CheckLimits = CheckLimits()) -> dict:
     """The jump's parameters and outcomes, the paper's values for its configuration, the physical checks
-    (:mod:`biped.analysis.checks`) and the peak joint torques and powers (:mod:`biped.analysis.inverse_dynamics`)."""
+    (:mod:`biped.analysis.checks`, judged by ``limits``: default the ``h1`` preset of
+    :mod:`biped.analysis.limits`) and the peak joint torques and powers (:mod:`biped.analysis.inverse_dynamics`)."""
     record = {"parameters": trajectory.params.as_dict(), "formulation": trajectory.formulation}
     record.update(trajectory.outcomes())
     config = paper_configuration(trajectory.params)
     record["paper"] = PAPER.get(config, {})
-    record["checks"] = check_jump(trajectory)
+    record["checks"] = check_jump(trajectory, limits)
     record.update(joint_loads(trajectory).peaks())
     record["landing"] = landing_record(trajectory)  # biped.engine.landing: the touchdown, and the landing phase if any
     return record

@@ -34,6 +34,17 @@ def add_arguments(jump: argparse.ArgumentParser) -> None:
                            "(parameters, outcomes, checks, peak torques) and DIR/<name>.rrd (Rerun); checked "
                            "before the simulation, the three files replace any old ones together")
     jump.add_argument("--name", help="file name stem in DIR (default: config1, config2)")
+    jump.add_argument("--landing", action="store_true",
+                      help="plan the touchdown for a landing and add the landing phase (biped.engine.landing), "
+                           "with step-doubling error control over the whole jump")
+    for option, default, text in (("--touchdown-height", 0.55, "CoM height over the foot at touchdown, m"),
+                                  ("--drop", 0.25, "how far the CoM sinks after touchdown, m"),
+                                  ("--rise", 0.0, "how far it rises again after the drop, m"),
+                                  ("--rise-time", 0.6, "over how long it rises, s")):
+        jump.add_argument(option, default=None, metavar="NUMBER",
+                          help=f"with --landing: {text} (default {default:g})")
+    jump.add_argument("--limits", default="h1",
+                      help="the limits the checks judge by, a preset of biped.analysis.limits (default h1)")
 
     def one_line_error(message):  # argparse's usage block would hide the one line that matters
         jump.exit(2, f"{jump.prog}: error: {message}\n")
@@ -92,10 +103,56 @@ def format_outcomes(record: dict) -> str:
     return "\n".join(lines)
 
 
+def landing_plan(args):
+    """The ``LandingPlan`` of ``--landing`` and its options; None without ``--landing`` (its options are
+    then an error: they would be ignored)."""
+    from ..engine.landing import LandingPlan
+
+    given = {name: getattr(args, name) for name in ("touchdown_height", "drop", "rise", "rise_time")
+             if getattr(args, name, None) is not None}
+    if not getattr(args, "landing", False):
+        if given:
+            option = "--" + next(iter(given)).replace("_", "-")
+            raise UsageError(f"{option}: only with --landing")
+        return None
+    values = {name: parse_number(text, name.replace("_", "-")) for name, text in given.items()}
+    try:
+        return LandingPlan(**values)
+    except ValueError as error:
+        raise UsageError(str(error)) from None
+
+
+def jump_limits(args):
+    from ..analysis.limits import preset
+
+    try:
+        return preset(getattr(args, "limits", "h1"))
+    except ValueError as error:
+        raise UsageError(f"--{error}") from None
+
+
+def format_checks(record: dict, weight: float) -> str:
+    """The verdict of the checks, the landing force in weights (``weight`` m g, N) and the integration
+    error."""
+    checks = record["checks"]
+    flags = ("unilateral_contact", "friction_ok", "zmp_inside_support", "above_ground", "joint_limits_ok", "grf_ok",
+             "torque_ok", "speed_ok", "power_ok")
+    failed = [k for k in flags if k in checks and not checks[k]]
+    lines = [f"checks                    {'ok' if checks['ok'] else 'FAIL: ' + ', '.join(failed)}",
+             f"peak ground force         {checks['max_vertical_grf_averaged'] / weight:.2f} m g "
+             f"(over {checks['limits']['grf_window'] * 1e3:g} ms; limit {checks['limits']['max_grf']:g})"]
+    error = record.get("integration_error")
+    lines.append("integration error         " + (f"{error['estimate']:.1e} (in {error['largest_in']}, dt "
+                                                 f"{error['dt']:g} s)" if error else "not estimated"))
+    return "\n".join(lines)
+
+
 def run_jump(args) -> int:
     from ..engine.jump import simulate
 
     params = jump_parameters(args)
+    plan = landing_plan(args)
+    limits = jump_limits(args)
     name = jump_name(args)
     folder = None
     if args.output is not None:  # every output checked before the simulation
@@ -109,9 +166,10 @@ def run_jump(args) -> int:
             folder = check_output(args.output, [name + suffix for suffix in JUMP_SUFFIXES])
         except OutputError as error:
             raise UsageError(f"--output: {error}") from None
-    trajectory = simulate(params, args.formulation)
-    record = jump_record(trajectory)
+    trajectory = simulate(params, args.formulation, landing=plan)
+    record = jump_record(trajectory, limits)
     print(format_outcomes(record))
+    print(format_checks(record, params.total_mass * params.g))
     if folder is not None:
         try:
             write_outputs(folder, name, trajectory, record)

@@ -14,6 +14,8 @@ The trajectory returned is the one at the accepted dt, its estimate in ``integra
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
 from ..errors import UnresolvedMotionError
@@ -86,7 +88,8 @@ def _simulate_body(params: Parameters) -> Trajectory:
                        _integration_error(info, error, params))
 
 
-def simulate(params: Parameters | None = None, formulation: str = "reduced", landing=None) -> Trajectory:
+def simulate(params: Parameters | None = None, formulation: str = "reduced", landing=None,
+             error_control: bool = True) -> Trajectory:
     """Simulate a jump with RK4 (MODEL.md's stepping rule) and step-doubling error control.
 
     Parameters
@@ -99,9 +102,13 @@ def simulate(params: Parameters | None = None, formulation: str = "reduced", lan
     landing : biped.engine.landing.LandingPlan, optional
         Plan the flight's touchdown for a landing (:func:`biped.engine.landing.landing_gap`) and add the
         landing phase after it (``phase`` 2, :func:`biped.engine.landing.simulate_landing`). Without it the
-        jump is the paper's and ends at touchdown. Such a jump is integrated at dt without the error
-        control (its flight follows another gap than the kernel's; ``integration_error`` None), and
-        its joint constraint residual is checked.
+        jump is the paper's and ends at touchdown. Such a jump is integrated in Python (its flight follows
+        another gap than the kernel's) with the same step-doubling error control over the whole jump,
+        landing included (:func:`_simulate_landing`, :data:`LANDING_OUTCOMES`), and its joint constraint
+        residual is checked.
+    error_control : bool
+        Only with ``landing``: False runs it once at dt, without an estimate (``integration_error``
+        None), for a search's many candidates.
 
     Raises
     ------
@@ -118,7 +125,7 @@ def simulate(params: Parameters | None = None, formulation: str = "reduced", lan
     params = Parameters() if params is None else params
     check_formulation(formulation)
     if landing is not None:
-        return _simulate_landing(params, formulation, landing)
+        return _simulate_landing(params, formulation, landing, error_control)
     if formulation == "body":
         return _simulate_body(params)
     info, _, error, t, q, qd, qdd = kernel.solve(
@@ -129,8 +136,31 @@ def simulate(params: Parameters | None = None, formulation: str = "reduced", lan
     return _trajectory(t, q, qd, qdd, int(info[7]), used, "reduced", _integration_error(info, error, params))
 
 
-def _simulate_landing(params: Parameters, formulation: str, landing) -> Trajectory:
-    """The jump with a landing-aware flight and the landing phase (biped.engine.landing), at dt."""
+#: The outcomes of a landing-aware jump that its step-doubling estimate compares
+#: (:func:`landing_outcomes`): the paper's jump outcomes of :data:`biped.engine.outcomes.ESTIMATED`
+#: over stance and flight, then the touchdown and the landing's end.
+LANDING_OUTCOMES = tuple(OUTCOMES[i] for i in ESTIMATED) + (
+    "touchdown_com_offset_x", "touchdown_com_offset_y", "touchdown_com_velocity_x", "touchdown_com_velocity_y",
+    "landing_drop", "landing_duration", "final_com_offset", "final_com_height", "final_phi1", "final_phi2",
+    "final_phi3")
+
+
+def landing_outcomes(trajectory: Trajectory) -> np.ndarray:
+    """The values of :data:`LANDING_OUTCOMES` (m, s, m/s, rad, N as in OUTCOMES), (len(LANDING_OUTCOMES),).
+
+    The landing's extremes are left out as the kernel's round-off outcomes are: a sampled peak converges
+    as dt^2, not dt^4, and says nothing of the states' error; the states at touchdown and at rest do.
+    """
+    r = trajectory
+    k = r.touchdown_index
+    info = r.landing_info
+    return np.concatenate([r.summary_array[ESTIMATED], r.com[k] - r.foot[k], r.com_velocity[k],
+                           [info.profile.drop, r.t[-1] - r.t[k], r.com[-1, 0] - r.foot[-1, 0], r.com[-1, 1]],
+                           r.q[-1, [5, 8, 11]]])
+
+
+def _landing_once(params: Parameters, formulation: str, landing) -> Trajectory:
+    """The jump with a landing-aware flight and the landing phase (biped.engine.landing), at params.dt."""
     from .landing import landing_gap, simulate_landing
 
     stance = simulate_stance(params, formulation)
@@ -150,3 +180,36 @@ def _simulate_landing(params: Parameters, formulation: str, landing) -> Trajecto
         raise UnresolvedMotionError("flight", float(t[trajectory.touchdown_index]), trajectory.max_constraint_residual,
                                     params.dt, params.tol, "max_constraint_residual")
     return trajectory
+
+
+def _simulate_landing(params: Parameters, formulation: str, landing, error_control: bool = True) -> Trajectory:
+    """The landing-aware jump with step doubling over the whole jump, the landing phase included.
+
+    As :func:`_simulate_body`: the jump at dt and dt/2, SAFETY x 16/15 |y_dt - y_dt/2| of every
+    :data:`LANDING_OUTCOMES` (scaled by max(1, |y|)) against ``params.tol``, dt halved while above it
+    (down to dt / 2**(1 + REFINEMENTS)); the trajectory at the accepted dt carries the estimate in
+    ``integration_error`` (``largest_in`` names the outcome). ``error_control`` False: one run at dt
+    (a search's candidates), ``integration_error`` None.
+    """
+    coarse = _landing_once(params, formulation, landing)
+    if not error_control:
+        return coarse
+    dt, steps = params.dt, len(coarse.t) - 1
+    worst, where, error = np.inf, -1, np.full(len(LANDING_OUTCOMES), np.nan)
+    for level in range(phases.REFINEMENTS + 1):
+        fine = _landing_once(params.replace(dt=dt / 2), formulation, landing)
+        steps += len(fine.t) - 1
+        a, b = landing_outcomes(coarse), landing_outcomes(fine)
+        error = np.abs(a - b) * (phases.SAFETY * 16.0 / 15.0)
+        scaled = error / np.maximum(1.0, np.abs(a))
+        worst, where = float(np.max(scaled)), int(np.argmax(scaled))
+        if worst <= params.tol:
+            break
+        if level == phases.REFINEMENTS or phases.out_of_reach(worst, params.tol, phases.REFINEMENTS - level):
+            raise UnresolvedMotionError("landing", float(coarse.t[-1]), worst, dt, params.tol,
+                                        LANDING_OUTCOMES[where])
+        coarse, dt = fine, dt / 2
+    estimate = {"estimate": worst, "largest_in": LANDING_OUTCOMES[where], "dt": dt, "tol": params.tol,
+                "rk4_steps": int(steps), "by_outcome": dict(zip(LANDING_OUTCOMES, map(float, error)))}
+    return dataclasses.replace(coarse, params=coarse.params if dt == params.dt else params.replace(dt=dt),
+                               integration_error=estimate)
