@@ -2,6 +2,7 @@ import numpy as np
 import pytest
 
 from biped.analysis.checks import check_jump
+from biped.analysis.limits import PRESETS
 from biped.analysis.inverse_problem import VARIABLES, solve_jump, wall_clearance
 from biped.engine.jump import simulate
 
@@ -15,7 +16,8 @@ def test_solved_targets_hold_when_simulated(D, H):
     r = simulate(design.params)  # the answer, simulated afresh at the default dt
     assert abs(r.foot_horizontal_distance - D) <= 1e-3
     assert wall_clearance(r, D) >= H - 1e-3
-    checks = check_jump(r)  # the search's constraints: the ground and joint checks and the joint speed limits
+    # the search's constraints, by its preset (geometric): the ground and joint checks and the joint speed limits
+    checks = check_jump(r, PRESETS["geometric"])
     assert all(checks[k] for k in ("unilateral_contact", "friction_ok", "zmp_inside_support", "above_ground",
                                    "joint_limits_ok", "grf_ok", "speed_ok"))
     assert set(design.row()["parameters"]) == set(VARIABLES)
