@@ -1,4 +1,5 @@
-"""Command line: ``python -m biped jump ...`` and ``python -m biped sweep ...`` (``--help`` for each).
+"""Command line: ``python -m biped jump ...``, ``python -m biped sweep ...`` and ``python -m biped design ...``
+(``--help`` for each).
 
 The entry point: parses the command, runs it (:mod:`biped.cli.jump`, :mod:`biped.cli.sweep`) and
 turns what went wrong into an exit status and one line (:mod:`biped.cli.args`).
@@ -11,6 +12,7 @@ import sys
 
 from ..analysis import sweep
 from ..errors import JumpError
+from . import design as design_command
 from . import jump as jump_command
 from . import sweep as sweep_command
 from .args import UsageError, WriteError
@@ -22,6 +24,8 @@ def build_parser() -> argparse.ArgumentParser:
     jump_command.add_arguments(commands.add_parser("jump", help="simulate one jump and print its outcomes"))
     sweep_command.add_arguments(commands.add_parser("sweep", help="sample many jumps, simulate them, write one .npz",
                                                     description=sweep.__doc__.split("\n\n")[0]))
+    design_command.add_arguments(commands.add_parser("design", help="search the safest jump of a given foot travel "
+                                                     "(exit 3 when none is safe)"))
     return parser
 
 
@@ -34,6 +38,8 @@ def main(argv=None) -> int:
             except KeyboardInterrupt:  # Ctrl-C: one line, as for any other stop (the set is old or new)
                 print("python -m biped: interrupted", file=sys.stderr)
                 return 130
+        if args.command == "design":
+            return design_command.run_design(args)
         if args.command == "sweep":
             return sweep_command.main(args)
     except UsageError as error:

@@ -1,0 +1,70 @@
+"""The ``design`` command: ``python -m biped design --distance D [--obstacle H] [--limits NAME]``.
+
+:func:`biped.analysis.design.design` for the target, cached by its inputs and the designer's source
+(:func:`biped.io.cache.cached`, folder ``--cache``), its answer printed: safe or not, the margin and the
+limit that binds, the parameters and the landing plan.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+from pathlib import Path
+
+from .args import UsageError, count, parse_number
+
+#: Where the answers are kept unless ``--cache`` says otherwise.
+DEFAULT_CACHE = Path(os.environ.get("BIPED_DESIGN_CACHE", Path.home() / ".cache" / "biped-design"))
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--distance", required=True, metavar="D", help="foot travel to reach, m")
+    parser.add_argument("--obstacle", default="0", metavar="H",
+                        help="height of a thin wall half way, m, that the foot must clear (default 0: none)")
+    parser.add_argument("--limits", default="h1", help="the limit preset (biped.analysis.limits; default h1)")
+    parser.add_argument("--budget", default="60", help="seconds of search (default 60)")
+    parser.add_argument("--samples", type=count, default=2000, help="candidates screened (default 2000)")
+    parser.add_argument("--seed", type=count, default=0, help="seed of the candidates (default 0)")
+    parser.add_argument("--cache", default=str(DEFAULT_CACHE),
+                        help=f"folder of the stored answers (default {DEFAULT_CACHE}; '' for none)")
+
+
+def run_design(args) -> int:
+    from ..analysis import design as designer
+    from ..analysis.limits import preset
+    from ..io.cache import cached
+
+    D = parse_number(args.distance, "distance")
+    H = parse_number(args.obstacle, "obstacle")
+    budget = parse_number(args.budget, "budget")
+    try:
+        limits = preset(args.limits)
+    except ValueError as error:
+        raise UsageError(f"--{error}") from None
+    for name, value, ok in (("distance", D, D > 0), ("obstacle", H, H >= 0), ("budget", budget, budget > 0)):
+        if not ok:
+            raise UsageError(f"--{name}: {value!r} must be {'>= 0' if name == 'obstacle' else 'positive'}")
+    key = {"D": D, "H": H, "limits": limits.as_dict(), "budget": budget, "samples": args.samples, "seed": args.seed}
+    row = cached(args.cache, f"design_D{D:g}_H{H:g}_{args.limits}_s{args.seed}", key,
+                 lambda: designer.design(D, obstacle=H, limits=limits, budget=budget, samples=args.samples,
+                                         seed=args.seed).row(), modules=["biped.analysis.design"])
+    print(format_design(row))
+    return 0 if row["feasible"] else 3
+
+
+def format_design(row: dict) -> str:
+    """The answer in a few lines."""
+    lines = [("SAFE: " if row["feasible"] else "NOT SAFE: ") + row["message"],
+             f"screened {row['screened']}, {row['reaching']} reach it by the screen, {row['simulated']} simulated, "
+             f"{row['seconds']:.1f} s"]
+    if row.get("parameters"):
+        p = row["parameters"]
+        lines.append("parameters: " + ", ".join(f"{k}={p[k]:.4g}" if isinstance(p[k], float) else f"{k}={p[k]}"
+                                                for k in ("phi1", "phi2", "phi3", "Ts", "profile", "kappa_y", "kappa_x")))
+        lines.append("landing: " + ", ".join(f"{k}={row['plan'][k]:.4g}"
+                                             for k in ("touchdown_height", "drop", "rise", "rise_time")))
+        lines.append(f"travel {row['travel']:.3f} m, flight {row['flight_time']:.3f} s, margin {row['margin']:.3f} "
+                     f"(binds: {row['binding']})")
+        worst = sorted(row["margins"].items(), key=lambda kv: kv[1])[:4]
+        lines.append("closest limits: " + ", ".join(f"{k} {v:.3f}" for k, v in worst))
+    return "\n".join(lines)
