@@ -309,7 +309,8 @@ def _contact_state(robot: Robot, d: mujoco.MjData):
 
 def replay(trajectory: Trajectory, *, feedback: Gains | None = None, torso_mass_factor: float = 1.0,
            initial_angle_error=(0.0, 0.0, 0.0), delay: float = 0.0, hold_time: float = 0.0,
-           hold: Gains = HOLD, mu: float | None = None) -> Replay:
+           hold: Gains = HOLD, mu: float | None = None, floor_shift: float = 0.0,
+           torque_limit=None) -> Replay:
     """Run ``trajectory`` forward in MuJoCo and return the :class:`Replay`.
 
     Parameters
@@ -330,12 +331,23 @@ def replay(trajectory: Trajectory, *, feedback: Gains | None = None, torso_mass_
         that posture) for this long, at :data:`HOLD_STEP` steps.
     mu : float, optional
         Friction coefficient of foot and floor (default :class:`biped.analysis.checks.CheckLimits`' mu).
+    floor_shift : float, m
+        The floor moves up by this much at the plan's takeoff (a landing floor higher, > 0, or lower, < 0,
+        than the takeoff floor): the foot touches down early or late against the plan.
+    torque_limit : (3,) N m, optional
+        Every joint torque (motor and servo together) saturates at +-this (ankle, knee, hip): a preset's
+        ``*_torque`` (:mod:`biped.analysis.limits`).
 
     The plan's torque over each step is its value at the step's midpoint (interpolated within the
     phase, :func:`_phase_aware_interpolation`): RK4 holds a control constant over a step.
     """
     if torso_mass_factor <= 0 or delay < 0 or hold_time < 0:
         raise ValueError("torso_mass_factor must be positive, delay and hold_time non-negative")
+    if not (np.isfinite(floor_shift) and abs(floor_shift) < 0.5):
+        raise ValueError(f"floor_shift: {floor_shift!r} must be a finite number of m, below 0.5 in size")
+    limit = None if torque_limit is None else np.asarray(torque_limit, dtype=float)
+    if limit is not None and not (limit.shape == (3,) and np.all(limit > 0)):
+        raise ValueError(f"torque_limit: {torque_limit!r} must be three positive torques, N m")
     params = trajectory.params
     model_params = params.replace(m3=params.m3 * torso_mass_factor, I3=params.I3 * torso_mass_factor)
     kwargs = {} if mu is None else {"mu": mu}
@@ -369,7 +381,10 @@ def replay(trajectory: Trajectory, *, feedback: Gains | None = None, torso_mass_
     foot_contact, other_contact = np.zeros(M, bool), np.zeros(M, bool)
     links = set()
     diverged = None
+    takeoff = int(np.count_nonzero(phase == 0)) - 1  # the plan's takeoff sample (STANCE = 0)
     for k in range(M):
+        if floor_shift and k == takeoff + 1:
+            model.geom_pos[robot.floor_geom, 2] += floor_shift
         # state first (positions and rates do not depend on the control), then the command, then the
         # forward dynamics with that command: mj_RungeKutta takes its first stage from d.qacc, which
         # must be this step's, not the previous command's (an error of order dt at every torque jump)
@@ -400,6 +415,11 @@ def replay(trajectory: Trajectory, *, feedback: Gains | None = None, torso_mass_
             command = hold_ff
         d.ctrl[:3] = command
         mujoco.mj_forward(model, d)
+        if limit is not None:  # motors and servos together saturate at the limit
+            total = d.actuator_force[:3] + d.actuator_force[3:]
+            if np.any(np.abs(total) > limit):
+                d.ctrl[:3] = np.clip(total, -limit, limit) - d.actuator_force[3:]
+                mujoco.mj_forward(model, d)
         torque[k] = d.actuator_force[:3] + d.actuator_force[3:]
         grf[k], cop[k], foot_contact[k], others, _ = _contact_state(robot, d)
         other_contact[k] = bool(others)
@@ -564,16 +584,17 @@ def fall_reason(run: Replay, k: int) -> str:
 
 
 def landing(trajectory: Trajectory, *, hold_time: float = HOLD_TIME, hold: Gains = HOLD,
-            feedback: Gains | None = TRACKING) -> Landing:
+            feedback: Gains | None = TRACKING, **perturbation) -> Landing:
     """Replay any jump (stance, flight and a landing phase if it has one) with tracking to its end, then
     hold its final posture for ``hold_time`` s, and judge from MuJoCo's state whether it stands.
 
     Standing: never :func:`fallen` after touchdown (after the start, for a motion that never leaves the
     floor); at the end the foot touches the floor, the CoM's x
     lies over the foot (within l0 / 2 of the ankle) and the CoM moves slower than :data:`REST_SPEED`.
-    A run that blew up (``diverged_at``) does not stand.
+    A run that blew up (``diverged_at``) does not stand. ``perturbation``: more arguments of
+    :func:`replay` (a model error, a delay, another friction or floor height, a torque limit).
     """
-    run = replay(trajectory, feedback=feedback, hold_time=hold_time, hold=hold)
+    run = replay(trajectory, feedback=feedback, hold_time=hold_time, hold=hold, **perturbation)
     td = run.touchdown_index if run.takeoff_index is not None else 0  # never left the floor: from the start
     down = fallen(run)
     after = np.flatnonzero(down[td:]) if td is not None else np.array([], int)

@@ -1,0 +1,76 @@
+"""The robustness campaign: seeded trials of a jump's landing in MuJoCo, each with its own perturbations.
+
+Each trial (:func:`perturbation`, from its seed alone: ``numpy.random.default_rng(seed)``) draws
+
+- the torso's mass and inertia times a factor in [0.9, 1.1] (the plan does not know it);
+- an actuation delay in [0, 2] ms;
+- the floor's friction coefficient in [0.6, 1.0];
+- the landing floor's height in [-0.02, 0.02] m against the takeoff floor's (the foot touches down
+  early or late, :func:`biped.mujoco.replay.replay`'s ``floor_shift``);
+- initial errors of phi1, phi2, phi3 in [-0.02, 0.02] rad each;
+
+and runs :func:`biped.mujoco.replay.landing`: the jump with feed-forward plus PD tracking of the plan to
+its end, then the final posture held, every joint torque saturated at the preset's limits
+(:mod:`biped.analysis.limits`). Whether the robot stands is read from MuJoCo's state, as for the
+nominal landing. Each trial's record (:func:`trial`): ``seed``, ``perturbation``, ``stands``,
+``peak_vertical_grf_mg`` (the largest 5 ms mean of MuJoCo's vertical floor force after touchdown, in
+weights m g, :func:`biped.analysis.checks.averaged_peak`) and ``peak_torque`` (N m by joint).
+
+The controller tracks the plan it was given: it does not re-plan the foot placement from the measured
+takeoff state, nor re-solve the landing from the measured touchdown (docs/safe-jump.md says what that
+leaves open).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..analysis.checks import averaged_peak
+from ..analysis.inverse_dynamics import JOINTS
+from ..analysis.limits import CheckLimits
+from ..engine.trajectory import Trajectory
+from .replay import landing
+
+#: The ranges of the drawn perturbations (module docstring).
+RANGES = {"torso_mass_factor": (0.9, 1.1), "delay": (0.0, 0.002), "mu": (0.6, 1.0), "floor_shift": (-0.02, 0.02),
+          "initial_angle_error": (-0.02, 0.02)}
+
+
+def perturbation(seed: int) -> dict:
+    """The perturbations of trial ``seed`` (plain floats): arguments of :func:`biped.mujoco.replay.replay`."""
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"seed: {seed!r} must be a non-negative integer")
+    rng = np.random.default_rng(int(seed))
+    out = {name: float(rng.uniform(*RANGES[name])) for name in ("torso_mass_factor", "delay", "mu", "floor_shift")}
+    out["initial_angle_error"] = [float(x) for x in rng.uniform(*RANGES["initial_angle_error"], 3)]
+    return out
+
+
+def trial(trajectory: Trajectory, seed: int, limits: CheckLimits = CheckLimits()) -> dict:
+    """One trial's record (module docstring)."""
+    drawn = perturbation(seed)
+    saturation = [getattr(limits, f"{j}_torque") for j in JOINTS]
+    landed = landing(trajectory, torque_limit=saturation, **drawn)
+    run = landed.run
+    weight = run.params.total_mass * run.params.g  # the perturbed robot's weight
+    w = landed.window  # touchdown to the fall (or the end); one sample when it falls on touching down
+    peak = (averaged_peak(run.t[w], run.grf[w, 1], limits.grf_window) if w.stop - w.start > 1
+            else float(run.grf[w.start, 1])) / weight
+    return {"seed": int(seed), "perturbation": drawn, "stands": bool(landed.stands),
+            "peak_vertical_grf_mg": float(peak),
+            "peak_torque": {j: float(np.max(np.abs(run.torque[:, i]))) for i, j in enumerate(JOINTS)},
+            "fall_time": landed.fall_time}
+
+
+def campaign(trajectory: Trajectory, trials: int = 20, first_seed: int = 0,
+             limits: CheckLimits = CheckLimits()) -> list[dict]:
+    """``trials`` seeded trials (seeds first_seed, first_seed + 1, ...): the list for
+    ``runs.<run>.dynamics.campaign``."""
+    if isinstance(trials, bool) or not isinstance(trials, (int, np.integer)) or trials < 1:
+        raise ValueError(f"trials: {trials!r} must be a positive integer")
+    return [trial(trajectory, first_seed + k, limits) for k in range(trials)]
+
+
+def count_standing(records: list[dict]) -> int:
+    """How many trials of a campaign stand."""
+    return sum(1 for r in records if r["stands"])

@@ -1,0 +1,65 @@
+import math
+
+import pytest
+
+from biped.analysis import design as designer
+from biped.analysis.checks import check_jump
+from biped.analysis.limits import PRESETS
+from biped.engine.jump import simulate
+from biped.engine.landing import LandingPlan
+from biped.model.parameters import Parameters
+
+H1 = PRESETS["h1"]
+
+
+def test_margins_are_zero_on_a_limit_and_name_every_limit():
+    checks = {f"peak_{k}_{j}": getattr(H1, f"{j}_{k}") / 2 for j in ("ankle", "knee", "hip")
+              for k in ("torque", "speed", "power")}
+    weight = 100.0
+    checks.update({"max_vertical_grf_averaged": H1.max_grf * weight, "required_friction": 0.25,
+                   "knee_max_flexion": H1.knee_max, "knee_min_flexion": H1.knee_min + 0.1,
+                   "hip_max_flexion": 1.0, "hip_min_flexion": H1.hip_min})
+    m = designer.margins(checks, H1, weight)
+    assert m["landing force"] == pytest.approx(0.0) and m["knee flexion max"] == 0.0 and m["hip flexion min"] == 0.0
+    assert m["knee torque"] == pytest.approx(0.5) and m["friction"] == pytest.approx(0.75)
+    assert m["knee flexion min"] == pytest.approx(0.1 / (H1.knee_max - H1.knee_min))
+    assert len(m) == 9 + 2 + 4
+
+
+def test_screen_predicts_the_simulated_touchdown():
+    # the closed-form screen (ballistic CoM, capture gap) against the whole landing-aware jump
+    c = designer.Candidate((math.pi / 3 - 0.1, math.pi, math.pi, 0.203, 0.5, 1.5, 0.55, 0.25, 0.0), "paper")  # config1_landing
+    base = Parameters()
+    row = designer.screen([c], base, H1, base.dt)[0]
+    r = simulate(c.parameters(base, base.dt), landing=c.plan(1e-4), error_control=False)
+    assert row["Tf"] == pytest.approx(r.flight_time, abs=2e-3)
+    assert row["D"] == pytest.approx(r.foot_horizontal_distance, abs=0.02)
+
+
+def test_a_failed_design_names_the_limit_that_binds():
+    d = designer.design(1.0, budget=5.0, samples=300, seed=0)
+    assert not d.feasible or d.margin >= 0
+    if not d.feasible and d.params is not None:
+        assert d.binding in d.margins and d.margins[d.binding] == min(d.margins.values()) and d.margin < 0
+        assert d.binding in d.message
+    assert d.row()["D"] == 1.0
+
+
+@pytest.mark.parametrize("kwargs, name", [({"D": 0.0}, "D"), ({"D": 1.0, "budget": -1.0}, "budget"),
+                                          ({"D": 1.0, "obstacle": -0.1}, "obstacle"),
+                                          ({"D": 1.0, "samples": 0}, "samples")])
+def test_bad_arguments(kwargs, name):
+    D = kwargs.pop("D")
+    with pytest.raises(ValueError, match=f"^{name}: "):
+        designer.design(D, **kwargs)
+
+
+def test_landing_jump_error_estimate_covers_the_landing():
+    # the step-doubling estimate of a landing-aware jump compares its landing too, and is within tol
+    p = Parameters.configuration(2, kappa_y=0.5, dt=2e-3)
+    r = simulate(p, landing=LandingPlan(touchdown_height=0.5, drop=0.25, rest_tolerance=1e-4))
+    e = r.integration_error
+    assert e["estimate"] <= p.tol and {"final_com_offset", "landing_drop", "final_phi2"} <= set(e["by_outcome"])
+    assert r.params.dt == e["dt"] <= p.dt
+    checks = check_jump(r)
+    assert checks["limits"] == H1.as_dict()
