@@ -180,7 +180,7 @@ def screen(candidates: list[Candidate], base: Parameters, limits: CheckLimits, d
 
 
 def evaluate(candidate: Candidate, base: Parameters, limits: CheckLimits, dt: float,
-             error_control: bool = False, rest_tolerance: float = 1e-4):
+             error_control: bool = False, rest_tolerance: float = 1e-3):
     """Simulate a candidate whole and judge it: (trajectory, checks, margins) or None if it fails."""
     params = candidate.parameters(base, dt)
     try:
@@ -192,7 +192,13 @@ def evaluate(candidate: Candidate, base: Parameters, limits: CheckLimits, dt: fl
     return r, checks, m
 
 
-def _score(r, checks, m, D, min_flight, obstacle=0.0):
+#: During the search (at ``search_dt``) a point may be this far below the ground (m): the touchdown
+#: puts the foot on it to ~1e-9 m at 1 ms, a little less exactly at 2 ms. The answer is judged by the
+#: preset's own ``ground_tolerance`` at the parameters' dt.
+SEARCH_GROUND_TOLERANCE = 1e-6
+
+
+def _score(r, checks, m, D, min_flight, obstacle=0.0, search=True):
     """(reaches, passes, margin): ``reaches`` D and the flight time (and clears a wall of height
     ``obstacle`` m at D/2 with the foot, :func:`biped.analysis.inverse_problem.wall_clearance`), ``passes``
     every flag and stands."""
@@ -201,7 +207,9 @@ def _score(r, checks, m, D, min_flight, obstacle=0.0):
     reaches = r.foot_horizontal_distance >= D and r.flight_time >= min_flight \
         and (obstacle <= 0 or wall_clearance(r, D) >= obstacle)
     stands = bool(r.landing_info is not None)
-    passes = reaches and stands and all(bool(checks[k]) for k in FLAGS)
+    flags = [k for k in FLAGS if not (search and k == "above_ground")]
+    ground = checks["min_point_height"] >= -SEARCH_GROUND_TOLERANCE if search else True
+    passes = reaches and stands and ground and all(bool(checks[k]) for k in flags)
     return reaches, passes, min(m.values())
 
 
@@ -282,8 +290,9 @@ def design(D: float, *, obstacle: float = 0.0, limits: CheckLimits = CheckLimits
                           f"reaches it (at least {min_flight:g} s of flight) and lands", seconds=seconds, **stats)
         k, margin, (r, checks, m) = best_any
         binding = min(m, key=m.get)
-        return Design(D, False, f"no safe jump of {D:g} m found: the best that reaches it misses by {-margin:.3f} "
-                      f"on {binding} (its margin)", candidates[k].parameters(base, base.dt), candidates[k].plan(),
+        failed = [k for k in FLAGS if not checks[k]]
+        return Design(D, False, f"no safe jump of {D:g} m found: the best that reaches it has margin {margin:.3f} "
+                      f"(binds: {binding})" + (f"; it fails {', '.join(failed)}" if failed else ""), candidates[k].parameters(base, base.dt), candidates[k].plan(),
                       margin, binding, m, r.foot_horizontal_distance, r.flight_time, seconds=seconds, **stats)
     k = best[0]
     final = evaluate(candidates[k], base, limits, base.dt, error_control=True, rest_tolerance=LandingPlan.rest_tolerance)
@@ -292,7 +301,7 @@ def design(D: float, *, obstacle: float = 0.0, limits: CheckLimits = CheckLimits
         return Design(D, False, "the search's best jump fails when simulated again with error control",
                       candidates[k].parameters(base, base.dt), candidates[k].plan(), seconds=seconds, **stats)
     r, checks, m = final
-    reaches, passes, margin = _score(r, checks, m, D, min_flight, obstacle)
+    reaches, passes, margin = _score(r, checks, m, D, min_flight, obstacle, search=False)
     binding = min(m, key=m.get)
     ok = passes and r.landing_info is not None
     text = (f"safe: travels {r.foot_horizontal_distance:.3f} m in {r.flight_time:.3f} s of flight, margin "
@@ -300,3 +309,62 @@ def design(D: float, *, obstacle: float = 0.0, limits: CheckLimits = CheckLimits
             f"the search's best fails when simulated again with error control (margin {margin:.3f} on {binding})")
     return Design(D, ok, text, candidates[k].parameters(base, base.dt), candidates[k].plan(), margin, binding, m,
                   r.foot_horizontal_distance, r.flight_time, seconds=seconds, **stats)
+
+
+#: The values of a simulated candidate that :func:`envelope` re-judges under other limits.
+KEPT = tuple(f"peak_{k}_{j}" for j in JOINTS for k in ("torque", "speed", "power")) + (
+    "max_vertical_grf_averaged", "required_friction", "knee_min_flexion", "knee_max_flexion", "hip_min_flexion",
+    "hip_max_flexion", "min_point_height", "unilateral_contact", "zmp_inside_support")
+
+
+def explore(*, base: Parameters | None = None, limits: CheckLimits = CheckLimits(), budget: float = 60.0,
+            samples: int = 2000, seed: int = 0, min_travel: float = 0.3, min_flight: float = 0.35,
+            search_dt: float = 2e-3) -> list[dict]:
+    """Simulate the screened candidates that travel at least ``min_travel`` m (by the screen), least
+    landing force first, for ``budget`` s, and keep for each its travel (m), flight time (s), the foot's
+    clearance over a wall half way (m, :func:`biped.analysis.inverse_problem.wall_clearance`) and the
+    quantities of :data:`KEPT`: enough to judge it again under any limits (:func:`envelope`)."""
+    from .inverse_problem import wall_clearance
+
+    start = time.perf_counter()
+    base = Parameters() if base is None else base
+    candidates = sample(samples, seed)
+    rows = screen(candidates, base, limits, search_dt)
+    order = [k for k in np.argsort([r["grf"] if np.isfinite(r["grf"]) else np.inf for r in rows])
+             if np.isfinite(rows[k]["D"]) and rows[k]["D"] >= min_travel and rows[k]["Tf"] >= min_flight]
+    out = []
+    for k in order:
+        if time.perf_counter() - start > budget:
+            break
+        result = evaluate(candidates[k], base, limits, search_dt)
+        if result is None:
+            continue
+        r, checks, _ = result
+        travel = r.foot_horizontal_distance
+        out.append({"values": list(candidates[k].values), "profile": candidates[k].profile, "travel": travel,
+                    "flight_time": r.flight_time, "clearance": wall_clearance(r, travel),
+                    "weight": r.params.total_mass * r.params.g, **{key: float(checks[key]) for key in KEPT}})
+    return out
+
+
+def passes(row: dict, limits: CheckLimits, min_flight: float = 0.35) -> bool:
+    """Whether an :func:`explore` row passes every check under ``limits`` (the search's ground tolerance)."""
+    m = margins(row, limits, row["weight"])
+    return (row["flight_time"] >= min_flight and min(m.values()) >= 0 and bool(row["unilateral_contact"])
+            and bool(row["zmp_inside_support"]) and row["min_point_height"] >= -SEARCH_GROUND_TOLERANCE)
+
+
+def envelope(rows: list[dict], limits: CheckLimits, *, factors=(0.5, 0.75, 1.0, 1.5, 2.0),
+             heights=(0.0, 0.1, 0.2, 0.3, 0.4, 0.5)) -> dict:
+    """The farthest safe foot travel (m; 0 where none) among :func:`explore`'s rows: against the actuator
+    budget (``limits`` scaled by each factor, :func:`biped.analysis.limits.scaled`) and against the
+    height of a wall half way (m, under ``limits``)."""
+    from .limits import scaled
+
+    def farthest(ok):
+        return max([r["travel"] for r in rows if ok(r)], default=0.0)
+
+    by_factor = [farthest(lambda r, lim=scaled(limits, f): passes(r, lim)) for f in factors]
+    by_height = [farthest(lambda r, h=h: passes(r, limits) and r["clearance"] >= h) for h in heights]
+    return {"factors": list(factors), "travel_by_factor": by_factor, "heights": list(heights),
+            "travel_by_height": by_height}
