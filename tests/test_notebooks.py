@@ -137,3 +137,18 @@ def test_dynamics_notebook_lands_its_record_under_the_jump_run(smoke_reports, co
     assert set(landing["peak_torque"]) == {"ankle", "knee", "hip"} and landing["peak_vertical_grf"] > 0
     assert (smoke_reports / "recordings" / f"dynamics_{config}.rrd").stat().st_size > 1000
     assert (smoke_reports / "figures" / f"mujoco_landing_{config}.png").exists()
+
+
+def test_safe_jump_notebook_wrote_its_products(smoke_reports):
+    record = json.loads((smoke_reports / "runs" / "safe_jump.json").read_text())
+    assert set(record["checks"]) >= {"ok", "grf_ok", "max_vertical_grf_averaged"}
+    assert record["checks"]["limits"]["max_grf"] == 3.5
+    assert record["integration_error"]["estimate"] <= record["parameters"]["tol"]  # the landing included
+    campaign = record["dynamics"]["campaign"]
+    assert len(campaign) == 2 and all(set(c) >= {"seed", "perturbation", "stands", "peak_vertical_grf_mg",
+                                                 "peak_torque"} for c in campaign)
+    assert "stands" in record["dynamics"]["landing"] and record["design"]["message"]
+    data = np.load(smoke_reports / "data" / "safe_jump.npz")
+    assert set(data.files) == {"t", "q", "qd", "phase", "torque", "grf"}
+    for path in ("recordings/safe_jump.rrd", "animations/safe_jump.gif", "runs/safe_jump_far.json"):
+        assert (smoke_reports / path).exists()
