@@ -85,3 +85,24 @@ def test_jump_with_landing_carries_its_integration_error_and_the_checks(tmp_path
     assert record["checks"]["limits"]["max_grf"] == 3.5 and not record["checks"]["grf_ok"]  # 7.5 m g
     data = np.load(tmp_path / "config2.npz")
     assert set(np.unique(data["phase"])) == {0, 1, 2}
+
+
+def test_design_answers_and_says_when_none_is_safe(tmp_path, capsys):
+    code = main(["design", "--distance", "1.0", "--budget", "2", "--samples", "60", "--cache", str(tmp_path)])
+    out = capsys.readouterr().out
+    assert (code == 0) == out.startswith("SAFE: ") and (code == 3) == out.startswith("NOT SAFE: ")
+    assert list(tmp_path.glob("design_D1_H0_h1_s0.json"))  # kept by its inputs
+    assert main(["design", "--distance", "1.0", "--budget", "2", "--samples", "60", "--cache", str(tmp_path)]) == code
+    assert capsys.readouterr().out == out  # the stored answer
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--distance", "0"], "--distance: 0.0 must be positive"),
+    (["--distance", "1", "--obstacle", "-1"], "--obstacle: -1.0 must be >= 0"),
+    (["--distance", "1", "--limits", "x"], "--limits: unknown preset 'x'"),
+    (["--distance", "abc"], "distance: 'abc' is not a number"),
+])
+def test_design_bad_values_exit_2(args, message):
+    result = subprocess.run([sys.executable, "-m", "biped", "design", *args, "--cache", ""], capture_output=True,
+                            text=True)
+    assert result.returncode == 2 and message in result.stderr
