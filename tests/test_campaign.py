@@ -48,3 +48,16 @@ def test_a_trial_records_what_the_issue_asks(landing_jump):
     assert np.isfinite(record["peak_vertical_grf_mg"]) and record["peak_vertical_grf_mg"] > 0
     h1 = PRESETS["h1"]
     assert record["peak_torque"]["knee"] <= h1.knee_torque * (1 + 1e-9)
+
+
+def test_closed_loop_replans_and_stands_nominally(landing_jump):
+    from biped.mujoco.closed_loop import closed_loop_landing
+
+    plan = LandingPlan(touchdown_height=0.5, drop=0.25, rest_tolerance=1e-4)
+    landed, info = closed_loop_landing(landing_jump, plan, torque_limit=[80.0, 600.0, 400.0])
+    assert info["takeoff_replan"] and info["touchdown_replan"] and info["replan_error"] is None
+    # the re-planned landing puts the foot where the plan did, to the tracking error
+    assert abs(info["foot_x"] - landing_jump.q[landing_jump.touchdown_index, 0]) < 0.01
+    assert landed.stands and landed.run.diverged_at is None
+    record = cp.trial(landing_jump, 0, plan=plan)
+    assert "replan" in record and isinstance(record["stands"], bool)

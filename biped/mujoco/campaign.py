@@ -16,9 +16,10 @@ nominal landing. Each trial's record (:func:`trial`): ``seed``, ``perturbation``
 ``peak_vertical_grf_mg`` (the largest 5 ms mean of MuJoCo's vertical floor force after touchdown, in
 weights m g, :func:`biped.analysis.checks.averaged_peak`) and ``peak_torque`` (N m by joint).
 
-The controller tracks the plan it was given: it does not re-plan the foot placement from the measured
-takeoff state, nor re-solve the landing from the measured touchdown (docs/safe-jump.md says what that
-leaves open).
+With ``plan`` (the jump's :class:`biped.engine.landing.LandingPlan`) the trial runs the closed loop of
+:mod:`biped.mujoco.closed_loop` instead: the flight re-planned from the measured takeoff state and the
+landing re-solved from the measured touchdown; its record adds ``replan`` (what was re-planned, and
+why a re-plan could not be made). Without it the controller tracks the plan it was given.
 """
 
 from __future__ import annotations
@@ -46,11 +47,17 @@ def perturbation(seed: int) -> dict:
     return out
 
 
-def trial(trajectory: Trajectory, seed: int, limits: CheckLimits = CheckLimits()) -> dict:
-    """One trial's record (module docstring)."""
+def trial(trajectory: Trajectory, seed: int, limits: CheckLimits = CheckLimits(), plan=None) -> dict:
+    """One trial's record (module docstring); ``plan``: the closed loop."""
     drawn = perturbation(seed)
     saturation = [getattr(limits, f"{j}_torque") for j in JOINTS]
-    landed = landing(trajectory, torque_limit=saturation, **drawn)
+    replan = None
+    if plan is None:
+        landed = landing(trajectory, torque_limit=saturation, **drawn)
+    else:
+        from .closed_loop import closed_loop_landing
+
+        landed, replan = closed_loop_landing(trajectory, plan, torque_limit=saturation, **drawn)
     run = landed.run
     weight = run.params.total_mass * run.params.g  # the perturbed robot's weight
     w = landed.window  # touchdown to the fall (or the end); one sample when it falls on touching down
@@ -59,16 +66,16 @@ def trial(trajectory: Trajectory, seed: int, limits: CheckLimits = CheckLimits()
     return {"seed": int(seed), "perturbation": drawn, "stands": bool(landed.stands),
             "peak_vertical_grf_mg": float(peak),
             "peak_torque": {j: float(np.max(np.abs(run.torque[:, i]))) for i, j in enumerate(JOINTS)},
-            "fall_time": landed.fall_time}
+            "fall_time": landed.fall_time, **({"replan": replan} if replan is not None else {})}
 
 
 def campaign(trajectory: Trajectory, trials: int = 20, first_seed: int = 0,
-             limits: CheckLimits = CheckLimits()) -> list[dict]:
+             limits: CheckLimits = CheckLimits(), plan=None) -> list[dict]:
     """``trials`` seeded trials (seeds first_seed, first_seed + 1, ...): the list for
-    ``runs.<run>.dynamics.campaign``."""
+    ``runs.<run>.dynamics.campaign``; ``plan``: each with the closed loop (:func:`trial`)."""
     if isinstance(trials, bool) or not isinstance(trials, (int, np.integer)) or trials < 1:
         raise ValueError(f"trials: {trials!r} must be a positive integer")
-    return [trial(trajectory, first_seed + k, limits) for k in range(trials)]
+    return [trial(trajectory, first_seed + k, limits, plan) for k in range(trials)]
 
 
 def count_standing(records: list[dict]) -> int:

@@ -332,8 +332,9 @@ def replay(trajectory: Trajectory, *, feedback: Gains | None = None, torso_mass_
     mu : float, optional
         Friction coefficient of foot and floor (default :class:`biped.analysis.checks.CheckLimits`' mu).
     floor_shift : float, m
-        The floor moves up by this much at the plan's takeoff (a landing floor higher, > 0, or lower, < 0,
-        than the takeoff floor): the foot touches down early or late against the plan.
+        The floor moves up by this much once the foot is half way to its planned landing place, in the air
+        (a landing floor higher, > 0, or lower, < 0, than the takeoff floor: a step between the two): the
+        foot touches down early or late against the plan.
     torque_limit : (3,) N m, optional
         Every joint torque (motor and servo together) saturates at +-this (ankle, knee, hip): a preset's
         ``*_torque`` (:mod:`biped.analysis.limits`).
@@ -381,16 +382,19 @@ def replay(trajectory: Trajectory, *, feedback: Gains | None = None, torso_mass_
     foot_contact, other_contact = np.zeros(M, bool), np.zeros(M, bool)
     links = set()
     diverged = None
-    takeoff = int(np.count_nonzero(phase == 0)) - 1  # the plan's takeoff sample (STANCE = 0)
+    half_way = 0.5 * float(trajectory.q[planned_touchdown_index(trajectory), 0])  # m: where the floor steps
+    shifted = False
     for k in range(M):
-        if floor_shift and k == takeoff + 1:
-            model.geom_pos[robot.floor_geom, 2] += floor_shift
         # state first (positions and rates do not depend on the control), then the command, then the
         # forward dynamics with that command: mj_RungeKutta takes its first stage from d.qacc, which
         # must be this step's, not the previous command's (an error of order dt at every torque jump)
         mujoco.mj_forward(model, d)
         q[k] = body_state(robot, d)
         qd[k] = _body_rates(robot, d)
+        if floor_shift and not shifted and q[k, 0] >= half_way:  # the foot over the step, in the air
+            model.geom_pos[robot.floor_geom, 2] += floor_shift
+            shifted = True
+            mujoco.mj_forward(model, d)
         flat = _foot_flat(robot, _flat_contacts(robot, d))  # positions only: no forces needed here
         if not (np.all(np.isfinite(d.qvel)) and np.max(np.abs(d.qvel)) < DIVERGED_RATE):
             diverged = float(times[k])

@@ -1,0 +1,222 @@
+"""Closed-loop landing in MuJoCo: the controller re-plans from what it measures, not from the plan.
+
+The controller does not know the perturbation (:mod:`biped.mujoco.campaign`). It runs the planned stance
+with feed-forward plus joint PD tracking (:data:`biped.mujoco.replay.TRACKING`), then
+
+1. **at the plan's takeoff time** it reads MuJoCo's state (body coordinates and rates, MODEL.md's order)
+   and re-plans the flight from it: the landing-aware gap polynomials of the measured takeoff state
+   (:func:`biped.engine.landing.landing_gap`: where the foot lands, the capture gap of the measured CoM
+   velocity), the flight integrated from the measured angles (:func:`biped.engine.flight.simulate_flight`);
+2. **at the measured touchdown** (the foot touching the floor again after it lifted, early or late against
+   the plan when the landing floor is higher or lower: ``floor_shift`` as in
+   :func:`biped.mujoco.replay.replay`) it re-solves the landing from the measured angles and
+   rates with the foot taken at rest where it touched (:func:`biped.engine.landing.simulate_landing`,
+   which re-solves its drop by Brent's method so that the CoM comes to rest over the foot);
+3. then holds the landing's final posture, as :func:`biped.mujoco.replay.landing` does.
+
+Feed-forward torques come from inverse dynamics of the re-planned motion
+(:func:`biped.analysis.inverse_dynamics.joint_loads`); every joint torque saturates at ``torque_limit``
+(N m). Before the measured touchdown of a late floor, the flight plan's last posture is held by the PD
+loop. The robot's fall or standing is judged from MuJoCo's state by the same rules as
+:func:`biped.mujoco.replay.landing` (:func:`biped.mujoco.replay.fallen`).
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from ..analysis.inverse_dynamics import joint_loads
+from ..engine.flight import simulate_flight
+from ..engine.landing import LandingPlan, landing_gap, simulate_landing
+from ..engine.stance import PhaseMotion
+from ..engine.trajectory import FLIGHT, LANDING, STANCE, Trajectory
+from ..errors import JumpError
+from .mjcf import body_state, build, generalized, set_servo_gains
+from .replay import (
+    HOLD,
+    HOLD_STEP,
+    HOLD_TIME,
+    LIFT_HEIGHT,
+    REST_SPEED,
+    TRACKING,
+    Gains,
+    Landing,
+    Replay,
+    _body_rates,
+    _contact_state,
+    _delayed,
+    _flat_contacts,
+    _foot_flat,
+    _phase_aware_interpolation,
+    _preload,
+    fallen,
+    static_torques,
+)
+
+
+def _plan_arrays(trajectory: Trajectory):
+    loads = joint_loads(trajectory)
+    return (np.asarray(trajectory.t), generalized(trajectory.q), generalized(trajectory.qd), loads.torque,
+            np.asarray(trajectory.phase))
+
+
+def _compose(params, gap, parts, landing_info=None) -> Trajectory:
+    """A Trajectory from phase motions [(PhaseMotion, phase code)], joined at their shared samples."""
+    t, q, qd, qdd, phase = [], [], [], [], []
+    for k, (m, code) in enumerate(parts):
+        s = slice(0 if k == 0 else 1, None)
+        t.append(m.t[s]), q.append(m.q[s]), qd.append(m.qd[s]), qdd.append(m.qdd[s])
+        phase.append(np.full(len(m.t[s]), code, dtype=np.int8))
+    return Trajectory(t=np.concatenate(t), q=np.concatenate(q), qd=np.concatenate(qd), qdd=np.concatenate(qdd),
+                      phase=np.concatenate(phase), params=params, gap=gap, formulation="reduced",
+                      landing_info=landing_info)
+
+
+def closed_loop_landing(trajectory: Trajectory, plan: LandingPlan, *, torque_limit=None, feedback: Gains = TRACKING,
+                        hold_time: float = HOLD_TIME, hold: Gains = HOLD, torso_mass_factor: float = 1.0,
+                        initial_angle_error=(0.0, 0.0, 0.0), delay: float = 0.0, mu: float | None = None,
+                        floor_shift: float = 0.0) -> tuple[Landing, dict]:
+    """The jump ``trajectory`` (a landing-aware one, planned with ``plan``) in MuJoCo with the closed loop
+    of the module docstring, under the perturbations given (as :func:`biped.mujoco.replay.replay`'s).
+
+    Returns the :class:`biped.mujoco.replay.Landing` and what the controller re-planned: ``takeoff_replan``
+    and ``touchdown_replan`` (bool), ``foot_x`` (m, where the re-planned landing put the foot),
+    ``replan_error`` (the message of a re-plan the model could not make; the controller then kept the
+    plan it had).
+    """
+    params = trajectory.params
+    model_params = params.replace(m3=params.m3 * torso_mass_factor, I3=params.I3 * torso_mass_factor)
+    robot = build(model_params, **({} if mu is None else {"mu": mu}))
+    model, d = robot.model, robot.data()
+    limit = None if torque_limit is None else np.asarray(torque_limit, dtype=float)
+    t_plan, qpos_plan, qvel_plan, tau_plan, phase_plan = _plan_arrays(trajectory)
+
+    start_q = trajectory.q[0].copy()
+    start_q[[5, 8, 11]] += np.asarray(initial_angle_error, dtype=float)
+    start = generalized(start_q)[0]
+    resting = static_torques(robot, start)
+    first = _phase_aware_interpolation(t_plan, tau_plan, phase_plan, [0.0])[0] if delay == 0 else resting
+    _preload(robot, d, start, first, trajectory.grf[0, 1] if delay == 0 else params.total_mass * params.g)
+
+    log = {k: [] for k in ("t", "q", "qd", "torque", "grf", "cop", "foot", "other")}
+    info = {"takeoff_replan": False, "touchdown_replan": False, "foot_x": None, "replan_error": None}
+    issued = []
+    takeoff_k = int(np.count_nonzero(phase_plan == STANCE)) - 1
+    stance = PhaseMotion(trajectory.t[:takeoff_k + 1], trajectory.q[:takeoff_k + 1], trajectory.qd[:takeoff_k + 1],
+                         trajectory.qdd[:takeoff_k + 1])
+    t, k, lifted, landed_at, stage = 0.0, 0, False, None, "plan"
+    flight_motion = None
+    diverged = None
+    half_way = 0.5 * float(trajectory.q[trajectory.touchdown_index, 0])
+    shifted = False
+    plan_end_index = None
+    while True:
+        mujoco.mj_forward(model, d)
+        q_now, qd_now = body_state(robot, d), _body_rates(robot, d)
+        if floor_shift and not shifted and q_now[0] >= half_way:  # the step between the floors, foot in the air
+            model.geom_pos[robot.floor_geom, 2] += floor_shift
+            shifted = True
+            mujoco.mj_forward(model, d)
+        flat = _foot_flat(robot, _flat_contacts(robot, d))
+        if not (np.all(np.isfinite(d.qvel)) and np.max(np.abs(d.qvel)) < 1e3):
+            diverged = t
+            break
+        lifted = lifted or q_now[1] > LIFT_HEIGHT
+        grf, cop, touching, others, _ = _contact_state(robot, d)
+        # the events: re-plan the flight at the plan's takeoff, the landing at the measured touchdown
+        if stage == "plan" and k == takeoff_k:
+            try:
+                measured = PhaseMotion(np.array([t]), q_now[None], qd_now[None], np.zeros((1, 12)))
+                gap = landing_gap(q_now, qd_now, params, plan)
+                flight_motion, gap = simulate_flight(params, measured, "reduced", gap=gap)
+                new = _compose(params, gap, [(stance, STANCE), (flight_motion, FLIGHT)])
+                t_plan, qpos_plan, qvel_plan, tau_plan, phase_plan = _plan_arrays(new)
+                info["takeoff_replan"] = True
+            except (JumpError, ValueError) as error:
+                info["replan_error"] = str(error)
+            stage = "flight"
+        if stage in ("plan", "flight") and lifted and touching and landed_at is None:
+            landed_at = k
+            try:
+                measured = PhaseMotion(np.array([t]), q_now[None], qd_now[None], np.zeros((1, 12)))
+                land = simulate_landing(params, measured, plan)
+                new = _compose(params, trajectory.gap, [(stance, STANCE),
+                               (PhaseMotion(np.array([stance.t[-1], t]), np.array([stance.q[-1], q_now]),
+                                            np.array([stance.qd[-1], qd_now]), np.zeros((2, 12))), FLIGHT),
+                               (land.motion, LANDING)], landing_info=land)
+                lt, lq, lqd, ltau, lph = _plan_arrays(new)
+                keep = lt >= t - 1e-12
+                t_plan, qpos_plan, qvel_plan, tau_plan, phase_plan = lt[keep], lq[keep], lqd[keep], ltau[keep], lph[keep]
+                info["touchdown_replan"], info["foot_x"] = True, land.foot_x
+            except (JumpError, ValueError) as error:
+                info["replan_error"] = str(error)
+                keep = t_plan >= t - 1e-12
+                keep[-1] = True  # a touchdown after the flight plan's end: its last sample
+                t_plan, qpos_plan, qvel_plan, tau_plan, phase_plan = (a[keep] for a in
+                                                                      (t_plan, qpos_plan, qvel_plan, tau_plan, phase_plan))
+            stage = "landing"
+        # the command: the current plan at this time (its last sample past its end), or the hold
+        after = np.flatnonzero(t_plan > t + 1e-12)
+        in_plan = len(after) > 0
+        if stage == "landing" and not len(after):
+            stage = "hold"
+        if stage == "hold" and plan_end_index is None:
+            plan_end_index = len(log["t"])
+            final = qpos_plan[-1].copy()
+            hold_ff = static_torques(robot, final)
+            set_servo_gains(robot, hold.kp_support, hold.kd_support)
+            model.opt.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+            d.ctrl[3:] = final[3:]
+            hold_until = t + hold_time
+        if stage == "hold":
+            command = hold_ff
+            step = HOLD_STEP
+        else:
+            step = float(t_plan[after[0]] - t) if in_plan else params.dt
+            mid = t + step / 2
+            ff = _phase_aware_interpolation(t_plan, tau_plan, phase_plan, [mid])[0] if in_plan else tau_plan[-1]
+            j = max(0, int(after[0]) - 1) if in_plan else len(t_plan) - 1  # the plan's sample at this time
+            kp, kd = feedback.of(flight=not flat)
+            command = ff + kp * (qpos_plan[j, 3:] - d.qpos[3:]) + kd * (qvel_plan[j, 3:] - d.qvel[3:])
+            if delay > 0:
+                issued.append((t, command))
+                command = _delayed(issued, t - delay, resting)
+        d.ctrl[:3] = command
+        mujoco.mj_forward(model, d)
+        if limit is not None:
+            total = d.actuator_force[:3] + d.actuator_force[3:]
+            if np.any(np.abs(total) > limit):
+                d.ctrl[:3] = np.clip(total, -limit, limit) - d.actuator_force[3:]
+                mujoco.mj_forward(model, d)
+        grf, cop, touching, others, _ = _contact_state(robot, d)
+        for key, value in (("t", t), ("q", q_now), ("qd", qd_now), ("torque", d.actuator_force[:3] + d.actuator_force[3:]),
+                           ("grf", grf), ("cop", cop), ("foot", touching), ("other", bool(others))):
+            log[key].append(np.copy(value))
+        if stage == "hold" and t >= hold_until - 1e-12:
+            break
+        model.opt.timestep = step
+        if stage == "hold":
+            mujoco.mj_step(model, d)
+        else:
+            mujoco.mj_RungeKutta(model, d, 4)
+        t += step
+        k += 1
+        if t > float(trajectory.t[-1]) + 5.0:  # never touched down: stop
+            break
+    arrays = {key: np.array(v) for key, v in log.items()}
+    n = len(arrays["t"])
+    run = Replay(t=arrays["t"], q=arrays["q"], qd=arrays["qd"], torque=arrays["torque"], grf=arrays["grf"],
+                 cop=arrays["cop"], foot_contact=arrays["foot"].astype(bool), other_contact=arrays["other"].astype(bool),
+                 plan_end=plan_end_index if plan_end_index is not None else n - 1, params=model_params,
+                 diverged_at=diverged)
+    td = landed_at
+    down = fallen(run)
+    after = np.flatnonzero(down[td:]) if td is not None else np.array([], int)
+    fall = int(td + after[0]) if len(after) else None
+    end = n - 1
+    over_foot = abs(run.com[end, 0] - run.q[end, 0]) <= params.l0 / 2
+    at_rest = float(np.linalg.norm(run.com_velocity[end])) < REST_SPEED
+    stands = (td is not None and fall is None and diverged is None and bool(run.foot_contact[end]) and over_foot
+              and at_rest and plan_end_index is not None)
+    return Landing(run=run, touchdown=td, fall=fall, stands=bool(stands)), info
