@@ -214,11 +214,13 @@ def _score(r, checks, m, D, min_flight, obstacle=0.0, search=True):
 
 
 def design(D: float, *, obstacle: float = 0.0, limits: CheckLimits = CheckLimits(), base: Parameters | None = None,
-           budget: float = 60.0,
+           budget: float = 60.0, simulations: int | None = None,
            samples: int = 600, seed: int = 0, min_flight: float = 0.35, search_dt: float = 2e-3) -> Design:
     """The safe jump of at least ``D`` m with the largest margin (module docstring).
 
     ``budget`` s of wall time for the search (the final check with error control comes after it);
+    ``simulations``, if given, replaces it: the search stops after that many whole simulations, so that
+    its answer does not depend on the machine's speed (the notebook's runs; the time is then reported);
     ``samples`` candidates screened; ``seed`` of the sample; ``obstacle`` m, a thin wall at D/2 the foot
     must clear (0: none). Raises ValueError naming a bad argument.
     """
@@ -230,7 +232,13 @@ def design(D: float, *, obstacle: float = 0.0, limits: CheckLimits = CheckLimits
             raise ValueError(f"{name}: {value!r} must be a positive finite number")
     if not isinstance(samples, int) or samples < 1:
         raise ValueError(f"samples: {samples!r} must be a positive integer")
+    if simulations is not None and (not isinstance(simulations, int) or simulations < 1):
+        raise ValueError(f"simulations: {simulations!r} must be a positive integer")
     start = time.perf_counter()
+
+    def spent():
+        return simulated >= simulations if simulations is not None else time.perf_counter() - start > budget
+
     base = Parameters() if base is None else base
     candidates = sample(samples, seed)
     rows = screen(candidates, base, limits, search_dt)
@@ -240,8 +248,9 @@ def design(D: float, *, obstacle: float = 0.0, limits: CheckLimits = CheckLimits
              if np.isfinite(rows[k]["D"]) and rows[k]["D"] >= D and rows[k]["Tf"] >= min_flight]
     reaching = len(order)
     best, best_any, simulated = None, None, 0
+    simulated = 0
     for k in order:
-        if time.perf_counter() - start > budget:
+        if spent():
             break
         if rows[k]["grf"] > 1.5 * weight_limit and best_any is not None:
             break  # the rest land harder still
@@ -259,7 +268,7 @@ def design(D: float, *, obstacle: float = 0.0, limits: CheckLimits = CheckLimits
     width = np.array([RANGES[name][1] - RANGES[name][0] for name in VARIABLES])
     incumbent = best if best is not None else best_any
     step = 0.1
-    while incumbent is not None and time.perf_counter() - start < budget:
+    while incumbent is not None and not spent():
         k0, margin0, _ = incumbent
         values = np.array(candidates[k0].values) + rng.normal(0.0, step, len(VARIABLES)) * width
         low, high = (np.array([RANGES[name][i] for name in VARIABLES]) for i in (0, 1))
