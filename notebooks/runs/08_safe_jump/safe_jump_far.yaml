@@ -2,7 +2,7 @@
 # a longer search than the 60 s target (300 whole simulations, about 200 s here): the 60 s one finds none
 farthest: true
 limits: h1
-ladder: [0.5, 0.6, 0.7, 0.8, 0.9, 1.0]
+ladder: [0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1]
 samples: 3000
 seed: 1
 simulations: 300
