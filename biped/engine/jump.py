@@ -199,10 +199,8 @@ def _simulate_landing(params: Parameters, formulation: str, landing, error_contr
     for level in range(phases.REFINEMENTS + 1):
         fine = _landing_once(params.replace(dt=dt / 2), formulation, landing)
         steps += len(fine.t) - 1
-        a, b = landing_outcomes(coarse), landing_outcomes(fine)
-        error = np.abs(a - b) * (phases.SAFETY * 16.0 / 15.0)
-        scaled = error / np.maximum(1.0, np.abs(a))
-        worst, where = float(np.max(scaled)), int(np.argmax(scaled))
+        worst, where, _ = kernel.step_doubling(landing_outcomes(coarse), landing_outcomes(fine),
+                                               np.arange(len(LANDING_OUTCOMES)), params.tol, error)
         if worst <= params.tol:
             break
         if level == phases.REFINEMENTS or phases.out_of_reach(worst, params.tol, phases.REFINEMENTS - level):

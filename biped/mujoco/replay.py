@@ -382,7 +382,7 @@ def replay(trajectory: Trajectory, *, feedback: Gains | None = None, torso_mass_
     foot_contact, other_contact = np.zeros(M, bool), np.zeros(M, bool)
     links = set()
     diverged = None
-    half_way = 0.5 * float(trajectory.q[planned_touchdown_index(trajectory), 0])  # m: where the floor steps
+    half_way = 0.5 * float(trajectory.q[planned_touchdown_index(trajectory), 0]) if floor_shift else 0.0  # m
     shifted = False
     for k in range(M):
         # state first (positions and rates do not depend on the control), then the command, then the
