@@ -82,8 +82,8 @@ def closed_loop_landing(trajectory: Trajectory, plan: LandingPlan, *, torque_lim
 
     Returns the :class:`biped.mujoco.replay.Landing` and what the controller re-planned: ``takeoff_replan``
     and ``touchdown_replan`` (bool), ``foot_x`` (m, where the re-planned landing put the foot),
-    ``replan_error`` (the message of a re-plan the model could not make; the controller then kept the
-    plan it had).
+    ``replan_error`` (the message of a re-plan the model could not make: a flight not re-planned keeps
+    the plan's; a landing not re-solved follows the plan's landing from the measured touchdown on).
     """
     params = trajectory.params
     model_params = params.replace(m3=params.m3 * torso_mass_factor, I3=params.I3 * torso_mass_factor)
@@ -150,11 +150,13 @@ def closed_loop_landing(trajectory: Trajectory, plan: LandingPlan, *, torque_lim
                 t_plan, qpos_plan, qvel_plan, tau_plan, phase_plan = lt[keep], lq[keep], lqd[keep], ltau[keep], lph[keep]
                 info["touchdown_replan"], info["foot_x"] = True, land.foot_x
             except (JumpError, ValueError) as error:
+                # no landing from the measured state: the original plan's landing, from now
                 info["replan_error"] = str(error)
-                keep = t_plan >= t - 1e-12
-                keep[-1] = True  # a touchdown after the flight plan's end: its last sample
-                t_plan, qpos_plan, qvel_plan, tau_plan, phase_plan = (a[keep] for a in
-                                                                      (t_plan, qpos_plan, qvel_plan, tau_plan, phase_plan))
+                ot, oq, oqd, otau, oph = _plan_arrays(trajectory)
+                keep = np.arange(len(ot)) >= trajectory.touchdown_index
+                shift = t - float(ot[trajectory.touchdown_index])
+                t_plan, qpos_plan, qvel_plan, tau_plan, phase_plan = (ot[keep] + shift, oq[keep], oqd[keep],
+                                                                      otau[keep], oph[keep])
             stage = "landing"
         # the command: the current plan at this time (its last sample past its end), or the hold
         after = np.flatnonzero(t_plan > t + 1e-12)
