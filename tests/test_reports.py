@@ -19,7 +19,7 @@ PARAMETER_NAMES = ["l0", "l1", "l2", "l3", "m0", "m1", "m2", "m3", "I0", "I1", "
 def test_results_json_keys_and_types(smoke_reports):
     results = json.loads((smoke_reports / "results.json").read_text())
     assert set(results["runs"]) == {"config1", "config2", "config1_zero_force", "config2_zero_force",
-                                    "config1_landing", "config2_landing"}
+                                    "config1_landing", "config2_landing", "safe_jump", "safe_jump_far"}
     for name, run in results["runs"].items():
         assert list(run["parameters"]) == PARAMETER_NAMES == list(Parameters.names())
         assert isinstance(run["parameters"]["profile"], str)
@@ -30,10 +30,11 @@ def test_results_json_keys_and_types(smoke_reports):
                     "max_constraint_residual", "max_abs_angular_momentum", "max_abs_zmp"):
             assert isinstance(run[key], float) and np.isfinite(run[key]), key
         assert run["max_constraint_residual"] <= 1e-9 and run["max_abs_zmp"] <= 1e-9
-        if not name.endswith("_landing"):  # a landing run has no step-doubling estimate (biped.engine.jump)
-            assert 0 <= run["integration_error"]["estimate"] <= run["parameters"]["tol"]
+        # every jump, a landing-aware one included (its landing too: biped.engine.jump.LANDING_OUTCOMES)
+        assert 0 <= run["integration_error"]["estimate"] <= run["parameters"]["tol"]
         assert set(run["peak_joint_speed"]) == {"ankle", "knee", "hip"}
-        assert "foot_horizontal_distance" in run["paper"]
+        if not name.startswith("safe_jump"):  # the designer's jumps are no configuration of the paper's
+            assert "foot_horizontal_distance" in run["paper"]
         assert isinstance(run["checks"]["ok"], bool)
 
 
