@@ -79,6 +79,17 @@ def _systems():
     yield ("flight_reduced_acceleration", "(th, thd, gx_dd, gy_dd, c)",
            "Flight phase in the joint angles at acceleration level, M(th) thdd = c.",
            th_args + thd_args + constants, A, b)
+    A, b, labels = eq.lagrange_system()
+    s_args = _unpack([eq.q[i] for i in LAGRANGE_COORDINATES], "s")
+    s_d_args = _unpack([eq.qd[i] for i in LAGRANGE_COORDINATES], "s_d")
+    yield ("lagrange", "(s, s_d, c)",
+           "Lagrange's equations of the free chain, M(s) s_dd = Q - h: returns M and -h, s = (x0, y0, phi0, "
+           "phi1, phi2, phi3); the caller adds the generalised forces Q.",
+           s_args + s_d_args + constants, A, b)
+
+
+#: The indices in q of Lagrange's generalised coordinates s = (x0, y0, phi0, phi1, phi2, phi3).
+LAGRANGE_COORDINATES = (0, 1, 2, 5, 8, 11)
 
 
 def _function_source(name, signature, doc, unpacking, A, b, printer) -> str:

@@ -938,3 +938,116 @@ def flight_reduced_acceleration(th, thd, gx_dd, gy_dd, c):
         gy_dd + s13*s82 + s19*s83 + s4*s81 + s5*s81 + s84 + s85,
         l1*l2*m1*m2*s1*s26*s36*s82 + l1*l2*m1*m2*s10*s20*s36*s81 + l1*l2*m1*m3*s1*s26*s7*s82 + l1*l2*m1*m3*s10*s20*s7*s81 + 3*l1*l2*m2*m3*s1*s26*s7*s82 + 3*l1*l2*m2*m3*s10*s20*s7*s81 + (1/2)*l1*l2*m2*s1*s26*s81 + (1/2)*l1*l2*m2*s10*s20*s82 + l1*l2*m3*s1*s26*s81 + l1*l2*m3*s10*s20*s82 + l1*l2*s0*s1*s26*s41*s82 + l1*l2*s0*s10*s20*s41*s81 + l1*l2*s1*s26*s39*s7*s82 + l1*l2*s10*s20*s39*s7*s81 + l1*l3*m1*m3*s1*s30*s36*s83 + l1*l3*m1*m3*s16*s20*s36*s81 + l1*l3*m2*m3*s1*s30*s7*s83 + l1*l3*m2*m3*s16*s20*s7*s81 + (1/2)*l1*l3*m3*s1*s30*s81 + (1/2)*l1*l3*m3*s16*s20*s83 + l1*l3*s1*s30*s41*s7*s83 + l1*l3*s16*s20*s41*s7*s81 + l2*l3*m2*m3*s10*s30*s36*s83 + l2*l3*m2*m3*s16*s26*s36*s82 + (1/2)*l2*l3*m3*s10*s30*s82 + (1/2)*l2*l3*m3*s16*s26*s83 + l2*l3*s10*s30*s41*s7*s83 + l2*l3*s16*s26*s41*s7*s82 - s11*s25*s89 - s11*s75*s98 - s11*s83*s93 - s16*s27*s75*s83 - 3*s2*s29*s86 - s2*s51*s95 - s2*s83*s93 - s21*s81*s92 - s21*s99 - s27*s3*s41*s81 - s27*s82*s92 - s27*s99 - s42*s94 - s54*s96 - s54*s97 - s55*s96 - s55*s97 - s58*s81*s88 - s58*s94 - s61*s81*s88 - s61*s94 - s62*s84 - s64*s85 - s74*s98 - s81*s87*s90 - s82*s88*s90 - s86*s87 - s88*s89,
     )
+
+
+def lagrange(s, s_d, c):
+    """Lagrange's equations of the free chain, M(s) s_dd = Q - h: returns M and -h, s = (x0, y0, phi0, phi1, phi2, phi3); the caller adds the generalised forces Q."""
+    x0, y0, phi0, phi1, phi2, phi3 = s
+    x0_d, y0_d, phi0_d, phi1_d, phi2_d, phi3_d = s_d
+    l0, l1, l2, l3, m0, m1, m2, m3, I0, I1, I2, I3, g = c
+    s0 = m0 + m1 + m2 + m3
+    s1 = sin(phi1)
+    s2 = l1*s1
+    s3 = m2*s2
+    s4 = m3*s2
+    s5 = (1/2)*m1
+    s6 = s2*s5
+    s7 = -s3 - s4 - s6
+    s8 = sin(phi2)
+    s9 = l2*m3
+    s10 = s8*s9
+    s11 = l2*s8
+    s12 = (1/2)*m2
+    s13 = s11*s12
+    s14 = -s10 - s13
+    s15 = sin(phi3)
+    s16 = (1/2)*l3
+    s17 = m3*s16
+    s18 = s15*s17
+    s19 = -s18
+    s20 = cos(phi1)
+    s21 = l1*s20
+    s22 = m2*s21
+    s23 = m3*s21
+    s24 = s21*s5
+    s25 = s22 + s23 + s24
+    s26 = cos(phi2)
+    s27 = s26*s9
+    s28 = l2*s26
+    s29 = s12*s28
+    s30 = s27 + s29
+    s31 = cos(phi3)
+    s32 = s17*s31
+    s33 = s1**2
+    s34 = l1**2
+    s35 = m2*s34
+    s36 = s20**2
+    s37 = m3*s34
+    s38 = (1/4)*m1*s34
+    s39 = (1/2)*s11
+    s40 = (1/2)*s28
+    s41 = s11*s4 + s21*s27 + s22*s40 + s3*s39
+    s42 = s15*s16
+    s43 = s16*s31
+    s44 = s23*s43 + s4*s42
+    s45 = s8**2
+    s46 = l2**2
+    s47 = m3*s46
+    s48 = s26**2
+    s49 = (1/4)*m2*s46
+    s50 = s10*s42 + s27*s43
+    s51 = (1/4)*l3**2*m3
+    s52 = phi1_d**2
+    s53 = s22*s52
+    s54 = s23*s52
+    s55 = phi2_d**2
+    s56 = s27*s55
+    s57 = phi3_d**2
+    s58 = g*m1
+    s59 = g*m2
+    s60 = g*m3
+    s61 = s43*s57
+    return (
+        s0,
+        0,
+        0,
+        s7,
+        s14,
+        s19,
+        0,
+        s0,
+        0,
+        s25,
+        s30,
+        s32,
+        0,
+        0,
+        I0,
+        0,
+        0,
+        0,
+        s7,
+        s25,
+        0,
+        I1 + s33*s35 + s33*s37 + s33*s38 + s35*s36 + s36*s37 + s36*s38,
+        s41,
+        s44,
+        s14,
+        s30,
+        0,
+        s41,
+        I2 + s45*s47 + s45*s49 + s47*s48 + s48*s49,
+        s50,
+        s19,
+        s32,
+        0,
+        s44,
+        s50,
+        I3 + s15**2*s51 + s31**2*s51,
+        s24*s52 + s29*s55 + s32*s57 + s53 + s54 + s56,
+        -g*m0 + s10*s55 + s13*s55 + s18*s57 + s3*s52 + s4*s52 + s52*s6 - s58 - s59 - s60,
+        0,
+        (1/2)*l1*l2*m2*s20*s55*s8 + l1*l2*m3*s20*s55*s8 + (1/2)*l1*l3*m3*s15*s20*s57 - 1/2*s21*s58 - s21*s59 - s21*s60 - s28*s4*s55 - s3*s40*s55 - s4*s61,
+        (1/2)*l1*l2*m2*s1*s26*s52 + l1*l2*m3*s1*s26*s52 + (1/2)*l2*l3*m3*s15*s26*s57 - s10*s21*s52 - s10*s61 - s28*s60 - s39*s53 - s40*s59,
+        (1/2)*l1*l3*m3*s1*s31*s52 + (1/2)*l2*l3*m3*s31*s55*s8 - s42*s54 - s42*s56 - s43*s60,
+    )
