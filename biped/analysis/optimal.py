@@ -114,6 +114,14 @@ H1 = JumpLimits(checks=CheckLimits(knee_min=-0.26, knee_max=2.05, hip_max=2.5), 
                 landing_window=0.005)
 
 
+#: Wide limits for a first stage (:func:`solve_staged`): the robot's geometry only (no actuator limit
+#: to speak of, joints anywhere short of folding through themselves, forces to 20 m g).
+WIDE = JumpLimits(checks=CheckLimits(knee_min=-3.0, knee_max=3.2, hip_min=-3.0, hip_max=4.0, max_grf=20.0,
+                                     **{f"{j}_{k}": v for j in JOINTS for k, v in
+                                        (("torque", 1e4), ("speed", 100.0), ("power", 1e6))}),
+                  landing_force=20.0)
+
+
 # -- the equations of motion, from the derivation --------------------------------------------------
 def _lagrange_with(sin, cos):
     """``batched.lagrange`` (generated from :func:`biped.model.equations.lagrange_system`) with its
@@ -167,7 +175,7 @@ class Problem:
 
     objective: str = "travel"
     travel: float | None = None
-    nodes: tuple = (20, 20, 25)
+    nodes: tuple = (12, 12, 15)
     limits: JumpLimits = H1
     durations: tuple = ((0.1, 1.0), (0.1, 1.5), (0.3, 2.0))
     tol: float = 1e-6
@@ -255,14 +263,19 @@ def guess_from_trajectory(trajectory: Trajectory, hold: float = 0.6, label: str 
     return Guess(t=t, s=s, s_d=s_d, s_dd=s_dd, torque=torque, force=force, phase=phase, label=label)
 
 
+ARRAYS = ("t", "phase", "s", "s_d", "s_dd", "s_dd_mid", "torque", "torque_mid", "force", "force_mid")
+
+
 @dataclass(frozen=True, eq=False)
 class Solution:
-    """The collocation's answer at its nodes.
+    """The collocation's answer at its nodes and interval midpoints.
 
     durations : (Ts, Tf, Tl) s.  t : (n,) node times, s.  phase : (n,) 0/1/2; each phase's nodes, so a
-    junction's time appears twice (state and torque equal, the accelerations differ).  s, s_d, s_dd : (n, 6).
-    torque : (n, 3) N m.  force : (n, 3) (R_x, R_y, M_z).  travel : m, x_L.  effort : s (the integral
-    of sum (tau/tau_max)^2).  solver : name, version, converged, status, iterations, objective, seconds.
+    junction's time appears twice (state and torque equal, the accelerations differ).
+    s, s_d, s_dd : (n, 6) m, rad and rates.  torque : (n, 3) N m.  force : (n, 3) (R_x, R_y, M_z), N, N m.
+    s_dd_mid, torque_mid, force_mid : the same at the midpoint of the interval that starts at each node
+    (zero after a phase's last node, which starts none).  travel : m, x_L.  effort : s (the integral of
+    sum (tau/tau_max)^2).  solver : name, version, converged, status, iterations, objective, seconds.
     """
 
     durations: tuple
@@ -271,8 +284,11 @@ class Solution:
     s: np.ndarray
     s_d: np.ndarray
     s_dd: np.ndarray
+    s_dd_mid: np.ndarray
     torque: np.ndarray
+    torque_mid: np.ndarray
     force: np.ndarray
+    force_mid: np.ndarray
     travel: float
     effort: float
     solver: dict
@@ -282,17 +298,15 @@ class Solution:
         return bool(self.solver["converged"])
 
     def as_dict(self) -> dict:
-        return {"durations": list(self.durations), "t": self.t.tolist(), "phase": self.phase.tolist(),
-                "s": self.s.tolist(), "s_d": self.s_d.tolist(), "s_dd": self.s_dd.tolist(),
-                "torque": self.torque.tolist(), "force": self.force.tolist(), "travel": self.travel,
-                "effort": self.effort, "solver": dict(self.solver)}
+        return {"durations": list(self.durations), **{k: getattr(self, k).tolist() for k in ARRAYS},
+                "travel": self.travel, "effort": self.effort, "solver": dict(self.solver)}
 
     @classmethod
     def from_dict(cls, d: dict) -> "Solution":
-        a = lambda k: np.asarray(d[k], dtype=float)  # noqa: E731
-        return cls(durations=tuple(d["durations"]), t=a("t"), phase=np.asarray(d["phase"], dtype=np.int8),
-                   s=a("s"), s_d=a("s_d"), s_dd=a("s_dd"), torque=a("torque"), force=a("force"),
-                   travel=float(d["travel"]), effort=float(d["effort"]), solver=dict(d["solver"]))
+        arrays = {k: np.asarray(d[k], dtype=float) for k in ARRAYS}
+        arrays["phase"] = arrays["phase"].astype(np.int8)
+        return cls(durations=tuple(d["durations"]), travel=float(d["travel"]), effort=float(d["effort"]),
+                   solver=dict(d["solver"]), **arrays)
 
 
 def require_converged(solution: Solution) -> Solution:
@@ -331,6 +345,18 @@ def _com_x(s, params: Parameters, cos):
     return (m0 * x0 + m1 * x1 + m2 * x2 + m3 * x3) / params.total_mass
 
 
+def _velocity_weights(x, a0, am, a1):
+    """(v(x h) - v0) / h for the quadratic acceleration through a0, am, a1 at 0, h/2, h (x in [0, 1])."""
+    c0, c1, c2 = a0, -3 * a0 + 4 * am - a1, 2 * a0 - 4 * am + 2 * a1
+    return c0 * x + c1 * x ** 2 / 2 + c2 * x ** 3 / 3
+
+
+def _position_weights(x, a0, am, a1):
+    """(s(x h) - s0 - x h v0) / h^2 for the same acceleration: at x = 1, (a0 + 2 am) / 6 (Simpson's)."""
+    c0, c1, c2 = a0, -3 * a0 + 4 * am - a1, 2 * a0 - 4 * am + 2 * a1
+    return c0 * x ** 2 / 2 + c1 * x ** 3 / 6 + c2 * x ** 4 / 12
+
+
 def solve(params: Parameters, problem: Problem, guess: Guess, *, verbose: bool = False) -> Solution:
     """Solve ``problem`` for the robot ``params`` from ``guess`` (CasADi, IPOPT); see the module docstring.
 
@@ -364,62 +390,74 @@ def solve(params: Parameters, problem: Problem, guess: Guess, *, verbose: bool =
     opti = ca.Opti()
     T = [opti.variable() for _ in PHASES]
     travel = opti.variable()
-    nodes, phase_of, t_expr = [], [], []
+
+    def path(name, support, s, v, a, u, f):
+        """The dynamics and every path constraint at one collocation point (a node or a midpoint)."""
+        opti.subject_to(residual(s, v, a, u, f) == 0)
+        opti.subject_to(opti.bounded(-1, u, 1))
+        rate = _joint_rates(v)
+        for j in range(3):
+            opti.subject_to(opti.bounded(-speed_max[j], rate[j], speed_max[j]))
+            opti.subject_to(opti.bounded(-power_max[j], u[j] * tau_max[j] * rate[j], power_max[j]))
+        knee, hip = _flexion(s)
+        opti.subject_to(opti.bounded(lim.knee_min, knee, lim.knee_max))
+        opti.subject_to(opti.bounded(lim.hip_min, hip, lim.hip_max))
+        for y in _point_heights(s, params, ca.sin):
+            opti.subject_to(y >= 0)
+        # the foot: its accelerations zero where it is fixed (support), its angle's in flight (flat, eq. 3);
+        # its positions and rates follow from the phase's first node by the collocation (set once only:
+        # equalities at every node would be redundant, and IPOPT counts degrees of freedom)
+        if support:
+            opti.subject_to(a[:3] == 0)
+            opti.subject_to(f[1] >= 0)
+            opti.subject_to(opti.bounded(-lim.mu * f[1], f[0], lim.mu * f[1]))
+            opti.subject_to(opti.bounded(-params.l0 / 2 * f[1], f[2], params.l0 / 2 * f[1]))
+            opti.subject_to(f[1] <= (problem.limits.landing_force if name == "landing" else lim.max_grf))
+        else:
+            opti.subject_to(a[2] == 0)
+
+    nodes = []
     effort = 0
     previous = None
-    fractions = []
     for p, (name, n) in enumerate(zip(PHASES, problem.nodes)):
         code = PHASE_CODES[p]
         support = name != "flight"
         S, V, A = opti.variable(6, n + 1), opti.variable(6, n + 1), opti.variable(6, n + 1)
-        U = opti.variable(3, n + 1)
+        Am, U, Um = opti.variable(6, n), opti.variable(3, n + 1), opti.variable(3, n)
         F = opti.variable(3, n + 1) if support else ca.DM.zeros(3, n + 1)
+        Fm = opti.variable(3, n) if support else ca.DM.zeros(3, n)
         h = T[p] / n
         lo, hi = problem.durations[p]
         opti.subject_to(opti.bounded(lo, T[p], hi))
         g = guess.at(code, np.linspace(0, 1, n + 1))
+        gm = guess.at(code, (np.arange(n) + 0.5) / n)
         opti.set_initial(T[p], float(np.clip(guess.durations()[p], lo, hi)))
         opti.set_initial(S, g["s"].T)
         opti.set_initial(V, g["s_d"].T)
         opti.set_initial(A, g["s_dd"].T)
+        opti.set_initial(Am, gm["s_dd"].T)
         opti.set_initial(U, np.clip(g["torque"] / tau_max, -1, 1).T)
+        opti.set_initial(Um, np.clip(gm["torque"] / tau_max, -1, 1).T)
         if support:
-            f0 = g["force"] / weight
-            f0[:, 1] = np.maximum(f0[:, 1], 0.0)
-            opti.set_initial(F, f0.T)
+            for var, values in ((F, g["force"]), (Fm, gm["force"])):
+                f0 = values / weight
+                f0[:, 1] = np.maximum(f0[:, 1], 0.0)
+                opti.set_initial(var, f0.T)
         if previous is not None:  # the junction: state and torques continuous
             Sp, Vp, Up = previous
             opti.subject_to(S[:, 0] == Sp[:, -1])
             opti.subject_to(V[:, 0] == Vp[:, -1])
             opti.subject_to(U[:, 0] == Up[:, -1])
         for k in range(n):
-            opti.subject_to(V[:, k + 1] == V[:, k] + h * (A[:, k] + A[:, k + 1]) / 2)
-            opti.subject_to(S[:, k + 1] == S[:, k] + h * V[:, k] + h ** 2 * (2 * A[:, k] + A[:, k + 1]) / 6)
-            effort = effort + h / 2 * (ca.sumsqr(U[:, k]) + ca.sumsqr(U[:, k + 1]))
+            a0, am, a1 = A[:, k], Am[:, k], A[:, k + 1]
+            opti.subject_to(V[:, k + 1] == V[:, k] + h * _velocity_weights(1.0, a0, am, a1))
+            opti.subject_to(S[:, k + 1] == S[:, k] + h * V[:, k] + h ** 2 * _position_weights(1.0, a0, am, a1))
+            s_mid = S[:, k] + h / 2 * V[:, k] + h ** 2 * _position_weights(0.5, a0, am, a1)
+            v_mid = V[:, k] + h * _velocity_weights(0.5, a0, am, a1)
+            path(name, support, s_mid, v_mid, am, Um[:, k], Fm[:, k])
+            effort = effort + h / 6 * (ca.sumsqr(U[:, k]) + 4 * ca.sumsqr(Um[:, k]) + ca.sumsqr(U[:, k + 1]))
         for k in range(n + 1):
-            opti.subject_to(residual(S[:, k], V[:, k], A[:, k], U[:, k], F[:, k]) == 0)
-            opti.subject_to(opti.bounded(-1, U[:, k], 1))
-            rate = _joint_rates(V[:, k])
-            for j in range(3):
-                opti.subject_to(opti.bounded(-speed_max[j], rate[j], speed_max[j]))
-                opti.subject_to(opti.bounded(-power_max[j], U[j, k] * tau_max[j] * rate[j], power_max[j]))
-            knee, hip = _flexion(S[:, k])
-            opti.subject_to(opti.bounded(lim.knee_min, knee, lim.knee_max))
-            opti.subject_to(opti.bounded(lim.hip_min, hip, lim.hip_max))
-            for y in _point_heights(S[:, k], params, ca.sin):
-                opti.subject_to(y >= 0)
-            # the foot: its accelerations zero where it is fixed (support) and its angle's in flight (flat,
-            # eq. 3); positions and rates then follow from the first node by the collocation (once only:
-            # equalities at every node would be redundant and IPOPT counts degrees of freedom)
-            if support:
-                opti.subject_to(A[:3, k] == 0)
-                opti.subject_to(F[1, k] >= 0)
-                opti.subject_to(opti.bounded(-lim.mu * F[1, k], F[0, k], lim.mu * F[1, k]))
-                opti.subject_to(opti.bounded(-params.l0 / 2 * F[1, k], F[2, k], params.l0 / 2 * F[1, k]))
-                top = problem.limits.landing_force if name == "landing" else lim.max_grf
-                opti.subject_to(F[1, k] <= top)
-            else:
-                opti.subject_to(A[2, k] == 0)
+            path(name, support, S[:, k], V[:, k], A[:, k], U[:, k], F[:, k])
         if name == "stance":
             opti.subject_to(S[:3, 0] == 0)  # the foot flat at the origin
             opti.subject_to(V[:, 0] == 0)  # from rest
@@ -433,9 +471,8 @@ def solve(params: Parameters, problem: Problem, guess: Guess, *, verbose: bool =
         if name == "landing":
             opti.subject_to(V[3:, n] == 0)  # at rest, static (the foot is at rest throughout)
             opti.subject_to(A[3:, n] == 0)
-        nodes.append((S, V, A, U, F))
+        nodes.append((S, V, A, Am, U, Um, F, Fm))
         previous = (S, V, U)
-        fractions.append(n)
     opti.set_initial(travel, float(guess.s[np.flatnonzero(guess.phase == FLIGHT)[-1], 0]))
     if problem.objective == "travel":
         opti.minimize(-travel + EFFORT_WEIGHT * effort)
@@ -443,7 +480,7 @@ def solve(params: Parameters, problem: Problem, guess: Guess, *, verbose: bool =
         opti.subject_to(travel == problem.travel)
         opti.minimize(effort)
     options = {"ipopt.tol": problem.tol, "ipopt.max_iter": problem.max_iter, "ipopt.print_level": 5 if verbose else 0,
-               "print_time": False, "ipopt.sb": "yes", "ipopt.mu_strategy": "adaptive"}
+               "print_time": False, "ipopt.sb": "yes", "ipopt.mu_strategy": "adaptive", "expand": True}
     opti.solver("ipopt", options)
     start = time.perf_counter()
     try:
@@ -455,23 +492,192 @@ def solve(params: Parameters, problem: Problem, guess: Guess, *, verbose: bool =
     stats = opti.stats()
     status = str(stats.get("return_status"))
     converged = converged and bool(stats.get("success"))
-    ts, phases, ss, vs, as_, us, fs = [], [], [], [], [], [], []
+    parts = {k: [] for k in ("t", "phase", "s", "s_d", "s_dd", "s_dd_mid", "torque", "torque_mid", "force", "force_mid")}
     offset = 0.0
-    for p, (S, V, A, U, F) in enumerate(nodes):
+    for p, (S, V, A, Am, U, Um, F, Fm) in enumerate(nodes):
         n = problem.nodes[p]
         Tp = float(value(T[p]))
-        first = 0  # every phase's nodes, junctions included (twice: the accelerations differ there)
-        ts.append(offset + Tp * np.arange(first, n + 1) / n)
-        phases.append(np.full(n + 1 - first, PHASE_CODES[p], dtype=np.int8))
-        for target, var in ((ss, S), (vs, V), (as_, A)):
-            target.append(np.asarray(value(var)).reshape(6, n + 1).T[first:])
-        us.append((np.asarray(value(U)).reshape(3, n + 1).T * tau_max)[first:])
-        f = np.zeros((n + 1, 3)) if isinstance(F, ca.DM) else np.asarray(value(F)).reshape(3, n + 1).T * weight
-        fs.append(f[first:])
+        val = lambda var, rows, cols: (np.zeros((cols, rows)) if isinstance(var, ca.DM)  # noqa: E731
+                                       else np.asarray(value(var), dtype=float).reshape(rows, cols).T)
+        pad = lambda a: np.vstack([a, np.zeros((1, a.shape[1]))])  # noqa: E731  (no interval after a phase's last node)
+        parts["t"].append(offset + Tp * np.arange(n + 1) / n)
+        parts["phase"].append(np.full(n + 1, PHASE_CODES[p], dtype=np.int8))
+        parts["s"].append(val(S, 6, n + 1))
+        parts["s_d"].append(val(V, 6, n + 1))
+        parts["s_dd"].append(val(A, 6, n + 1))
+        parts["s_dd_mid"].append(pad(val(Am, 6, n)))
+        parts["torque"].append(val(U, 3, n + 1) * tau_max)
+        parts["torque_mid"].append(pad(val(Um, 3, n) * tau_max))
+        parts["force"].append(val(F, 3, n + 1) * weight)
+        parts["force_mid"].append(pad(val(Fm, 3, n) * weight))
         offset += Tp
+    arrays = {k: np.concatenate(v) for k, v in parts.items()}
     solver = {"name": "casadi+ipopt", "version": ca.__version__, "converged": bool(converged), "status": status,
               "iterations": int(stats.get("iter_count", -1)), "objective": float(value(opti.f)),
               "seconds": float(seconds)}
-    return Solution(durations=tuple(float(value(x)) for x in T), t=np.concatenate(ts), phase=np.concatenate(phases),
-                    s=np.vstack(ss), s_d=np.vstack(vs), s_dd=np.vstack(as_), torque=np.vstack(us),
-                    force=np.vstack(fs), travel=float(value(travel)), effort=float(value(effort)), solver=solver)
+    return Solution(durations=tuple(float(value(x)) for x in T), travel=float(value(travel)),
+                    effort=float(value(effort)), solver=solver, **arrays)
+
+
+def guess_from_solution(solution: Solution, label: str = "") -> Guess:
+    """A :class:`Guess` from a :class:`Solution`'s nodes (to continue from one problem to another)."""
+    x = sample(solution, min(solution.durations) / 200)  # midpoints too, through the interpolation
+    force = np.zeros((len(x["t"]), 3))
+    for code in (STANCE, LANDING):
+        idx = _phase_nodes(solution, code)
+        sel = x["phase"] == code
+        for j in range(3):
+            force[sel, j] = np.interp(x["t"][sel], solution.t[idx], solution.force[idx, j])
+    return Guess(t=x["t"], s=x["s"], s_d=x["s_d"], s_dd=x["s_dd"], torque=x["torque"], force=force,
+                 phase=x["phase"], label=label)
+
+
+def solve_staged(params: Parameters, problem: Problem, guess: Guess, start_travel: float = 0.5) -> Solution:
+    """``problem`` solved in stages, each from the one before: the least effort for ``start_travel`` m
+    within :data:`WIDE` limits from ``guess`` (a dynamically consistent motion near the warm start), the
+    same within the problem's limits (a feasible motion), then ``problem`` itself. From a warm start that
+    breaks the limits, IPOPT on the farthest-jump problem directly ended in a far worse local optimum
+    (docs/optimal.md). The solver record sums the stages (``stages`` lists each); the first stage that
+    does not converge is returned as it is (flagged, never a result)."""
+    stages = []
+    current = guess
+    plan = [Problem(objective="effort", travel=start_travel, nodes=problem.nodes, limits=limits,
+                    durations=problem.durations, tol=problem.tol, max_iter=problem.max_iter)
+            for limits in (WIDE, problem.limits)] + [problem]
+    for step in plan:
+        solution = solve(params, step, current)
+        stages.append(dict(solution.solver))
+        if not solution.converged:
+            break
+        current = guess_from_solution(solution)
+    solver = {**solution.solver, "iterations": sum(s["iterations"] for s in stages),
+              "seconds": sum(s["seconds"] for s in stages), "stages": stages,
+              "converged": bool(solution.converged and len(stages) == len(plan))}
+    return Solution(**{**{k: getattr(solution, k) for k in ARRAYS + ("durations", "travel", "effort")}, "solver": solver})
+
+
+# -- the optimum as a jump: samples, Trajectory, defects -----------------------------------------
+def _phase_nodes(solution: Solution, code: int):
+    idx = np.flatnonzero(solution.phase == code)
+    return idx
+
+
+def _interval_state(solution: Solution, k: int, tau):
+    """s, s_d, s_dd, torque at ``tau`` (s, array) after node k, within its interval: the quadratic
+    acceleration and torque through the node, midpoint and next node (the transcription's own)."""
+    h = solution.t[k + 1] - solution.t[k]
+    x = np.asarray(tau, dtype=float)[:, None] / h
+    a0, am, a1 = solution.s_dd[k], solution.s_dd_mid[k], solution.s_dd[k + 1]
+    s = solution.s[k] + solution.s_d[k] * x * h + h ** 2 * _position_weights(x, a0, am, a1)
+    v = solution.s_d[k] + h * _velocity_weights(x, a0, am, a1)
+    quadratic = lambda y0, ym, y1: y0 * (2 * x - 1) * (x - 1) + ym * 4 * x * (1 - x) + y1 * x * (2 * x - 1)  # noqa: E731
+    a = quadratic(a0, am, a1)
+    u = quadratic(solution.torque[k], solution.torque_mid[k], solution.torque[k + 1])
+    return s, v, a, u
+
+
+def sample(solution: Solution, dt: float) -> dict:
+    """The optimum at steps of at most ``dt`` (s) in each phase, as the project's jumps are sampled: the
+    takeoff sample ends the stance, the touchdown sample ends the flight (phase codes of
+    :mod:`biped.engine.trajectory`). Returns ``t`` (n,), ``s``, ``s_d``, ``s_dd`` (n, 6), ``torque``
+    (n, 3, N m, the collocation's piecewise-linear history) and ``phase`` (n,)."""
+    if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
+        raise ValueError(f"dt: {dt!r} must be a positive time step (s)")
+    parts = {k: [] for k in ("t", "s", "s_d", "s_dd", "torque", "phase")}
+    for p, code in enumerate(PHASE_CODES):
+        idx = _phase_nodes(solution, code)
+        t0, t1 = solution.t[idx[0]], solution.t[idx[-1]]
+        steps = max(1, int(math.ceil((t1 - t0) / dt - 1e-9)))
+        times = t0 + (t1 - t0) * np.arange(0 if p == 0 else 1, steps + 1) / steps
+        k = np.clip(np.searchsorted(solution.t[idx], times, side="right") - 1, 0, len(idx) - 2)
+        for j in np.unique(k):
+            sel = k == j
+            s, v, a, u = _interval_state(solution, idx[j], times[sel] - solution.t[idx[j]])
+            for name, value in (("t", times[sel]), ("s", s), ("s_d", v), ("s_dd", a), ("torque", u)):
+                parts[name].append(value)
+            parts["phase"].append(np.full(int(sel.sum()), code, dtype=np.int8))
+    return {k: np.concatenate(v) for k, v in parts.items()}
+
+
+def trajectory(solution: Solution, params: Parameters, dt: float | None = None) -> Trajectory:
+    """The optimum as a :class:`~biped.engine.trajectory.Trajectory` (body coordinates from the joint
+    angles and the foot, phi0 = 0), sampled by :func:`sample` at ``dt`` (default ``params.dt``), so that
+    the checks, inverse dynamics and MuJoCo replays of every other jump apply to it unchanged. Its
+    flight follows no gap polynomials: ``gap`` holds zero polynomials over the flight time."""
+    x = sample(solution, params.dt if dt is None else dt)
+    theta, foot = x["s"][:, 3:], x["s"][:, :2]
+    q = body_coordinates(theta, foot, params)
+    qd = body_velocities(theta, x["s_d"][:, 3:], x["s_d"][:, :2], params)
+    qdd = body_accelerations(theta, x["s_d"][:, 3:], x["s_dd"][:, 3:], x["s_dd"][:, :2], params)
+    gap = GapPolynomials(bx=np.zeros(5), ay=np.zeros(6), Tf=float(solution.durations[1]))
+    return Trajectory(t=x["t"], q=q, qd=qd, qdd=qdd, phase=x["phase"], params=params, gap=gap, formulation="collocation")
+
+
+def _rates(params: Parameters, solution: Solution, k: int, support: bool):
+    h = solution.t[k + 1] - solution.t[k]
+
+    def f(tau, x):
+        _, _, _, u = _interval_state(solution, k, [tau])
+        a, _ = accelerations(x[:6], x[6:], u[0], params, support)
+        return np.concatenate([x[6:], a])
+
+    return f, h
+
+
+def defects(solution: Solution, params: Parameters, dt: float = 1e-3) -> dict:
+    """The collocation against the project's RK4 (:func:`biped.engine.rk4.integrate`) with its torques.
+
+    Each interval is integrated from its node's state, with the interval's piecewise-linear torque and
+    the phase's dynamics (:func:`accelerations`: the foot fixed in support, all six coordinates free in
+    flight), at steps of at most ``dt`` s, and compared with the next node. Returns ``max_position``
+    (m or rad) and ``max_rate`` (m/s or rad/s) over all intervals, and the same per phase; and
+    ``open_loop_phase``: each phase integrated whole from its first node (the error then grows with the
+    motion's instability, the landing's above all).
+    """
+    out = {"dt": dt, "by_phase": {}}
+    worst_s = worst_v = 0.0
+    for name, code in zip(PHASES, PHASE_CODES):
+        idx = _phase_nodes(solution, code)
+        support = code != FLIGHT
+        ps = pv = 0.0
+        for k in idx[:-1]:
+            f, h = _rates(params, solution, k, support)
+            steps = max(1, int(math.ceil(h / dt - 1e-9)))
+            x = integrate(f, np.linspace(0.0, h, steps + 1), np.concatenate([solution.s[k], solution.s_d[k]]))[-1]
+            ps = max(ps, float(np.max(np.abs(x[:6] - solution.s[k + 1]))))
+            pv = max(pv, float(np.max(np.abs(x[6:] - solution.s_d[k + 1]))))
+        x = np.concatenate([solution.s[idx[0]], solution.s_d[idx[0]]])
+        whole = 0.0
+        for k in idx[:-1]:
+            f, h = _rates(params, solution, k, support)
+            steps = max(1, int(math.ceil(h / dt - 1e-9)))
+            x = integrate(f, np.linspace(0.0, h, steps + 1), x)[-1]
+            whole = max(whole, float(np.max(np.abs(x[:6] - solution.s[k + 1]))))
+        out["by_phase"][name] = {"max_position": ps, "max_rate": pv, "open_loop_position": whole}
+        worst_s, worst_v = max(worst_s, ps), max(worst_v, pv)
+    out["max_position"], out["max_rate"] = worst_s, worst_v
+    return out
+
+
+def energy_spent(trajectory: Trajectory, loads=None) -> float:
+    """The integral of sum_j |tau_j omega_j| over a jump (J), from its Newton-Euler loads
+    (:mod:`biped.analysis.inverse_dynamics`): positive and negative work both spent (trapezoidal rule)."""
+    loads = joint_loads(trajectory) if loads is None else loads
+    p = np.sum(np.abs(loads.power), axis=1)
+    return float(np.sum((p[1:] + p[:-1]) / 2 * np.diff(trajectory.t)))
+
+
+def landing_force(trajectory: Trajectory, window: float) -> float:
+    """The largest vertical ground force after touchdown averaged over ``window`` s (N): the quantity
+    the landing-force limit of :class:`JumpLimits` bounds; the peak of a jump without a landing phase."""
+    r = trajectory
+    after = r.t >= r.t[r.touchdown_index]
+    t, f = r.t[after], r.grf[after, 1]
+    if len(t) < 2:
+        return float(np.max(r.grf[:, 1]))
+    grid = np.arange(t[0], t[-1], min(window / 10, float(np.min(np.diff(t)))))
+    values = np.interp(grid, t, f)
+    n = max(1, int(round(window / (grid[1] - grid[0])))) if len(grid) > 1 else 1
+    if len(values) <= n:
+        return float(np.mean(values))
+    return float(np.max(np.convolve(values, np.ones(n) / n, mode="valid")))

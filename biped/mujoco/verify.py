@@ -1,0 +1,31 @@
+"""MuJoCo's check of any planned jump given as a torque and state history (issue 18's hook).
+
+:func:`verify` takes a :class:`~biped.engine.trajectory.Trajectory` (the states q, qd, qdd at every
+sample; the torques are its Newton-Euler ones, :mod:`biped.analysis.inverse_dynamics`) and returns
+:func:`biped.mujoco.replay.dynamics_record`'s record: MuJoCo's inverse dynamics against ours, the open-loop
+and tracking replays against the plan, the landing held, and the robustness table of
+:data:`biped.mujoco.replay.ROBUSTNESS`. ``campaign``, a function of the Trajectory returning a JSON
+value, adds another study under ``"campaign"``: the hook for issue 17's randomized robustness campaign,
+so that the optimal jump (notebook 9) gets the same campaign as the safe jump without a copy of it.
+"""
+
+from __future__ import annotations
+
+from ..engine.trajectory import Trajectory
+from . import replay as mr
+
+
+def verify(trajectory: Trajectory, *, hold_time: float = mr.HOLD_TIME, cases=None, campaign=None) -> dict:
+    """The ``"dynamics"`` record of ``trajectory`` (see the module docstring); ``cases``: the robustness
+    table's model errors (default :data:`biped.mujoco.replay.ROBUSTNESS`); ``hold_time`` s of the landing
+    hold."""
+    if not isinstance(trajectory, Trajectory):
+        raise TypeError(f"trajectory: {trajectory!r} is not a Trajectory")
+    if campaign is not None and not callable(campaign):
+        raise TypeError(f"campaign: {campaign!r} is not a function of the Trajectory")
+    landed = mr.landing(trajectory, hold_time=hold_time)
+    table = mr.robustness(trajectory, cases)
+    record = mr.dynamics_record(trajectory, landed=landed, table=table)
+    if campaign is not None:
+        record["campaign"] = campaign(trajectory)
+    return record

@@ -1,0 +1,161 @@
+"""The optimal jump's collocation (biped.analysis.optimal, issue 18): its equations of motion are the
+derivation's, its interpolation is exact where it should be and converges at its order, a failed solve
+is flagged, and bad input is refused by name."""
+
+import math
+
+import numpy as np
+import pytest
+import sympy as sp
+
+from biped.analysis import optimal as op
+from biped.analysis.checks import CheckLimits
+from biped.engine.rk4 import integrate
+from biped.model import equations as eq
+from biped.model.parameters import Parameters
+
+casadi = pytest.importorskip("casadi")
+
+PARAMS = Parameters()
+
+
+def random_states(n, seed):
+    rng = np.random.default_rng(seed)
+    s = rng.uniform(-1, 1, (n, 6)) + np.array([0, 0, 0, 1.0, 2.5, 0.5])
+    return s, rng.normal(0, 2, (n, 6)), rng.normal(0, 10, (n, 6))
+
+
+@pytest.fixture(scope="module")
+def lagrange_numeric():
+    s, s_d, s_dd, E = eq.lagrange_equations()
+    constants = dict(zip(eq.CONSTANTS, PARAMS.model_constants))
+    return sp.lambdify([list(s), list(s_d), list(s_dd)], E.xreplace(constants), "numpy")
+
+
+def test_collocation_dynamics_are_lagrange_equations(lagrange_numeric):
+    """M s_dd - b, as the collocation evaluates it on CasADi's symbols and as NumPy does, equals the
+    left side of SymPy's Lagrange equations at random states (one definition of the dynamics)."""
+    sx, vx, ax = (casadi.SX.sym(n, 6) for n in "sva")
+    out = op._lagrange_with(casadi.sin, casadi.cos)([sx[i] for i in range(6)], [vx[i] for i in range(6)],
+                                                    PARAMS.model_constants)
+    M = casadi.reshape(casadi.vertcat(*out[:36]), 6, 6).T
+    f = casadi.Function("f", [sx, vx, ax], [M @ ax - casadi.vertcat(*out[36:])])
+    for s, v, a in zip(*random_states(20, 1)):
+        expected = np.ravel(lagrange_numeric(s, v, a))
+        assert np.allclose(f(s, v, a).full().ravel(), expected, rtol=1e-10, atol=1e-9)
+        M_np, b_np = op.mass_matrix_and_bias(s, v, PARAMS)
+        assert np.allclose(M_np @ a - b_np, expected, rtol=1e-10, atol=1e-9)
+        assert np.allclose(M_np, M_np.T) and np.all(np.linalg.eigvalsh(M_np) > 0)  # a mass matrix
+
+
+def test_support_dynamics_obey_newton():
+    """Foot fixed: the ground force the forward dynamics returns is m (a_cm + g) (eq. 11) and the
+    foot does not move."""
+    from biped.model.kinematics import body_accelerations, body_coordinates, centre_of_mass
+
+    for s, v, _ in zip(*random_states(10, 2)):
+        s[:3], v[:3] = 0.0, 0.0
+        a, force = op.accelerations(s, v, [5.0, -30.0, 20.0], PARAMS, support=True)
+        assert np.all(a[:3] == 0.0)
+        qdd = body_accelerations(s[3:], v[3:], a[3:], a[:2], PARAMS)
+        a_cm = centre_of_mass(qdd, PARAMS)[0]
+        m = PARAMS.total_mass
+        assert np.allclose(force[:2], [m * a_cm[0], m * (a_cm[1] + PARAMS.g)], rtol=1e-9, atol=1e-8)
+        assert np.isfinite(body_coordinates(s[3:], s[:2], PARAMS)).all()
+
+
+def test_interpolation_is_exact_for_quadratic_acceleration():
+    """Simpson's weights integrate a quadratic acceleration exactly, at the midpoint and the end."""
+    rng = np.random.default_rng(3)
+    c = rng.normal(size=3)
+    a = lambda x: c[0] + c[1] * x + c[2] * x ** 2  # noqa: E731  (h = 1)
+    for x in (0.5, 1.0, 0.3):
+        v = c[0] * x + c[1] * x ** 2 / 2 + c[2] * x ** 3 / 3
+        s = c[0] * x ** 2 / 2 + c[1] * x ** 3 / 6 + c[2] * x ** 4 / 12
+        assert math.isclose(op._velocity_weights(x, a(0), a(0.5), a(1)), v, rel_tol=1e-12, abs_tol=1e-14)
+        assert math.isclose(op._position_weights(x, a(0), a(0.5), a(1)), s, rel_tol=1e-12, abs_tol=1e-14)
+    assert math.isclose(op._position_weights(1.0, 1.0, 0.0, 0.0), 1 / 6)
+
+
+def _flight_reference(n):
+    """A flight with a smooth torque history integrated finely (RK4, 0.1 ms), at n intervals over 0.3 s:
+    nodes and midpoints as a Solution's flight would hold them."""
+    T = 0.3
+    torque = lambda t: np.array([0.0, 40 * math.sin(9 * t), -30 * math.cos(7 * t)])  # noqa: E731
+
+    def f(t, x):
+        a, _ = op.accelerations(x[:6], x[6:], torque(t), PARAMS, support=False)
+        return np.concatenate([x[6:], a])
+
+    times = np.linspace(0, T, 2 * n * 30 + 1)
+    x0 = np.concatenate([[0, 0.2, 0, 1.0, 2.6, 0.3], [1.0, 2.0, 0, -1.0, 2.0, 0.5]])
+    xs = integrate(f, times, x0)
+    nodes, mids = xs[::60], xs[30::60]
+    acc = lambda t, x: f(t, x)[6:]  # noqa: E731
+    return T, times[::60], nodes, mids, acc, torque
+
+
+@pytest.mark.parametrize("n", [4])
+def test_interval_prediction_converges_at_fourth_order(n):
+    """The transcription's state within an interval (from the node, its midpoint and the next node's
+    accelerations) approaches the true motion as h^4: halving h cuts the error by more than 8."""
+    errors = []
+    for m in (n, 2 * n):
+        T, t, nodes, mids, acc, torque = _flight_reference(m)
+        worst = 0.0
+        for k in range(m):
+            sol = op.Solution(durations=(T, T, T), t=t[k:k + 2], phase=np.array([1, 1], np.int8),
+                              s=nodes[k:k + 2, :6], s_d=nodes[k:k + 2, 6:],
+                              s_dd=np.array([acc(t[k], nodes[k]), acc(t[k + 1], nodes[k + 1])]),
+                              s_dd_mid=np.array([acc(t[k] + (t[1] - t[0]) / 2, mids[k]), np.zeros(6)]),
+                              torque=np.array([torque(t[k]), torque(t[k + 1])]),
+                              torque_mid=np.array([torque(t[k] + (t[1] - t[0]) / 2), np.zeros(3)]),
+                              force=np.zeros((2, 3)), force_mid=np.zeros((2, 3)), travel=0.0, effort=0.0,
+                              solver={"converged": True})
+            s, v, _, _ = op._interval_state(sol, 0, [t[k + 1] - t[k]])
+            worst = max(worst, float(np.max(np.abs(s[0] - nodes[k + 1, :6]))))
+        errors.append(worst)
+    assert errors[1] < errors[0] / 8, errors
+
+
+def test_bad_input_names_the_parameter():
+    with pytest.raises(ValueError, match="objective"):
+        op.Problem(objective="height")
+    with pytest.raises(ValueError, match="travel"):
+        op.Problem(objective="effort")
+    with pytest.raises(ValueError, match="nodes"):
+        op.Problem(nodes=(1, 5, 5))
+    with pytest.raises(ValueError, match="durations"):
+        op.Problem(durations=((0.2, 0.1), (0.1, 1), (0.1, 1)))
+    with pytest.raises(ValueError, match="landing_force"):
+        op.JumpLimits(landing_force=-1.0)
+    with pytest.raises(TypeError, match="checks"):
+        op.JumpLimits(checks={"mu": 1.0})
+
+
+def test_h1_preset_holds_issue_17s_numbers():
+    lim = op.H1.checks
+    assert (lim.knee_min, lim.knee_max, lim.hip_max) == (-0.26, 2.05, 2.5)
+    assert lim.hip_min == CheckLimits().hip_min and lim.knee_torque == 600.0 and lim.hip_power == 2300.0
+    assert (op.H1.landing_force, op.H1.landing_window) == (3.5, 0.005)
+
+
+def _rest_guess():
+    """A crude guess without any simulation: the start posture held through three phases."""
+    s0 = np.array([0, 0, 0, 1.2, 2.8, 1.4])
+    t = np.linspace(0, 1.5, 31)
+    phase = np.repeat(np.array([0, 1, 2], np.int8), [10, 10, 11])
+    weight = PARAMS.total_mass * PARAMS.g
+    force = np.where(phase[:, None] == 1, 0.0, [0.0, weight, 0.0])
+    return op.Guess(t=t, s=np.repeat(s0[None], 31, 0), s_d=np.zeros((31, 6)), s_dd=np.zeros((31, 6)),
+                    torque=np.zeros((31, 3)), force=force, phase=phase)
+
+
+def test_a_solve_that_does_not_converge_is_flagged():
+    problem = op.Problem(objective="effort", travel=0.3, nodes=(3, 3, 3), max_iter=2)
+    solution = op.solve(PARAMS, problem, _rest_guess())
+    assert solution.converged is False and solution.solver["iterations"] <= 2
+    with pytest.raises(op.NotConvergedError, match="did not converge"):
+        op.require_converged(solution)
+    for name in op.ARRAYS:
+        assert np.all(np.isfinite(getattr(solution, name)))
