@@ -159,3 +159,29 @@ def test_a_solve_that_does_not_converge_is_flagged():
         op.require_converged(solution)
     for name in op.ARRAYS:
         assert np.all(np.isfinite(getattr(solution, name)))
+
+
+def test_verify_refuses_what_is_not_a_trajectory():
+    from biped.mujoco.verify import verify
+
+    with pytest.raises(TypeError, match="trajectory"):
+        verify({"t": [0.0]})
+
+
+def test_optimal_notebook_writes_its_record(smoke_reports):
+    """Notebook 9's record is under results.json runs.optimal_jump with the solver's keys; a converged
+    solve brings checks, dynamics and the data file, a failed one neither (never drawn as a result)."""
+    import json
+
+    results = json.loads((smoke_reports / "results.json").read_text())
+    record = results["runs"]["optimal_jump"]
+    assert set(record["solver"]) == {"name", "version", "converged", "iterations", "objective", "seconds"}
+    assert record["solver"]["name"] == "casadi+ipopt" and record["solver"]["version"] == casadi.__version__
+    data_file = smoke_reports / "data" / "optimal_jump.npz"
+    if record["solver"]["converged"]:
+        assert {"checks", "dynamics", "defects"} <= set(record)
+        data = np.load(data_file)
+        assert set(data.files) >= {"t", "q", "qd", "phase", "torque", "grf"}
+        assert np.all(np.diff(data["t"]) > 0) and np.max(np.diff(data["t"])) <= PARAMS.dt + 1e-12
+    else:
+        assert "checks" not in record and not data_file.exists()

@@ -177,7 +177,7 @@ class Problem:
     travel: float | None = None
     nodes: tuple = (12, 12, 15)
     limits: JumpLimits = H1
-    durations: tuple = ((0.1, 1.0), (0.1, 1.5), (0.3, 2.0))
+    durations: tuple = ((0.1, 0.5), (0.1, 1.0), (0.3, 2.0))
     tol: float = 1e-6
     max_iter: int = 1000
 

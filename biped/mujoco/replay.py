@@ -545,7 +545,7 @@ class Landing:
             "peak_torque": {j: float(np.max(np.abs(run.torque[w, i]))) for i, j in enumerate(JOINTS)},
             "fallen_by": fall_reason(run, self.fall) if self.fall is not None else None,
             "touchdown_time": float(run.t[self.touchdown]) if self.touchdown is not None else None,
-            "hold_time": float(run.t[-1] - run.t[run.plan_end]),
+            "hold_time": float(run.t[-1] - run.t[run.plan_end]) if run.plan_end < len(run.t) else 0.0,  # 0: diverged before the hold
         }
 
 
