@@ -19,8 +19,10 @@ PARAMETER_NAMES = ["l0", "l1", "l2", "l3", "m0", "m1", "m2", "m3", "I0", "I1", "
 def test_results_json_keys_and_types(smoke_reports):
     results = json.loads((smoke_reports / "results.json").read_text())
     assert set(results["runs"]) == {"config1", "config2", "config1_zero_force", "config2_zero_force",
-                                    "config1_landing", "config2_landing"}
+                                    "config1_landing", "config2_landing", "optimal_jump"}
     for name, run in results["runs"].items():
+        if name == "optimal_jump":  # the collocation's record (notebook 9): tests/test_optimal.py
+            continue
         assert list(run["parameters"]) == PARAMETER_NAMES == list(Parameters.names())
         assert isinstance(run["parameters"]["profile"], str)
         assert all(isinstance(v, float) for k, v in run["parameters"].items() if k != "profile")
