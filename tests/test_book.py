@@ -5,7 +5,6 @@ page's length; every link of every page followed; the front page's verdict from 
 import functools
 import html.parser
 import http.server
-import json
 import os
 import re
 import sys

@@ -3,7 +3,6 @@
 import json
 
 import numpy as np
-import pytest
 
 from biped.model.parameters import Parameters
 from biped.reports.index import build
@@ -15,8 +14,11 @@ PARAMETER_NAMES = ["l0", "l1", "l2", "l3", "m0", "m1", "m2", "m3", "I0", "I1", "
 def test_results_json_keys_and_types(smoke_reports):
     results = json.loads((smoke_reports / "results.json").read_text())
     assert set(results["runs"]) == {"config1", "config2", "config1_zero_force", "config2_zero_force",
-                                    "config1_landing", "config2_landing", "safe_jump", "safe_jump_far"}
+                                    "config1_landing", "config2_landing", "safe_jump", "safe_jump_far",
+                                    "optimal_jump"}
     for name, run in results["runs"].items():
+        if name == "optimal_jump":  # the collocation's record (notebook 9): tests/test_optimal.py
+            continue
         assert list(run["parameters"]) == PARAMETER_NAMES == list(Parameters.names())
         assert isinstance(run["parameters"]["profile"], str)
         assert all(isinstance(v, float) for k, v in run["parameters"].items() if k != "profile")

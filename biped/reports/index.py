@@ -13,7 +13,6 @@ what they say is computed here, from the records, and nothing here reads a noteb
 
 from __future__ import annotations
 
-import hashlib
 import html
 import json
 import math
