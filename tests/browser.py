@@ -134,10 +134,11 @@ def _page_target(port: int, timeout: float) -> str:
     raise BrowserError("chromium has no page target")
 
 
-def _stop(process: subprocess.Popen) -> None:
-    """End Chromium and its helpers: the process group it leads, TERM then KILL."""
+def stop_group(process: subprocess.Popen, grace: float = 5.0) -> None:
+    """End a process started with ``start_new_session`` (Chromium, a server) and its helpers: the process
+    group it leads, TERM then KILL, ``grace`` s for each."""
     if process.poll() is None:
-        for sig, grace in ((signal.SIGTERM, 5.0), (signal.SIGKILL, 5.0)):
+        for sig in (signal.SIGTERM, signal.SIGKILL):
             try:
                 os.killpg(process.pid, sig)
             except ProcessLookupError:
@@ -192,7 +193,15 @@ def open_page(url: str, *, width: int = 1600, height: int = 1000, timeout: float
     finally:
         if page is not None:
             page.close()
-        _stop(process)
+        stop_group(process)
         if output is not subprocess.DEVNULL:
             output.close()
         shutil.rmtree(profile, ignore_errors=True)
+
+
+def keep_artifact(path: Path, tmp_path: Path, name: str) -> None:
+    """Copy a screenshot to ``$BIPED_TEST_ARTIFACTS`` (if set) for a person to look at."""
+    kept = Path(os.environ.get("BIPED_TEST_ARTIFACTS", tmp_path))
+    if kept != tmp_path:
+        kept.mkdir(parents=True, exist_ok=True)
+        (kept / name).write_bytes(Path(path).read_bytes())

@@ -10,7 +10,6 @@ import json
 import os
 import re
 import secrets
-import signal
 import socket
 import subprocess
 import sys
@@ -22,7 +21,7 @@ import numpy as np
 import pytest
 
 from biped.reports.recording import LINK_COLORS
-from browser import chromium, open_page
+from browser import chromium, keep_artifact, open_page, stop_group
 
 LAB = Path(sys.executable).with_name("jupyter-lab")
 
@@ -130,16 +129,8 @@ def test_jupyterlab_shows_the_viewer_inline_offline_and_it_draws_the_robot(tmp_p
             outside = page.evaluate("performance.getEntriesByType('resource').map(r => r.name)"
                                     ".filter(u => !/^https?:\\/\\/(127\\.0\\.0\\.1|localhost)[:/]/.test(u))")
     finally:
-        os.killpg(server.pid, signal.SIGTERM)
-        try:
-            server.wait(timeout=20)
-        except subprocess.TimeoutExpired:
-            os.killpg(server.pid, signal.SIGKILL)
-            server.wait(timeout=10)
-    kept = Path(os.environ.get("BIPED_TEST_ARTIFACTS", tmp_path))
-    if kept != tmp_path:
-        kept.mkdir(parents=True, exist_ok=True)
-        (kept / "lab.png").write_bytes(shot.read_bytes())
+        stop_group(server, grace=20)
+    keep_artifact(shot, tmp_path, "lab.png")
     assert all(before[k] < n for k, n in DRAWN.items()), f"link colours before the cells ran: {before}"
     assert all(counts[k] >= n for k, n in DRAWN.items()), f"link colours on the screen: {counts}; errors: {errors}; see {shot}"
     # the viewer asks api.github.com for Rerun's latest release (an update notice), which fails offline and

@@ -1,8 +1,6 @@
 """The Rerun recording of a jump, read back with Rerun's own reader and tools, and seen in its web viewer."""
 
 import os
-import shutil
-import signal
 import socket
 import subprocess
 import sys
@@ -21,7 +19,7 @@ from biped.analysis.inverse_dynamics import joint_loads
 from biped.model.kinematics import PHI, X, Y, lowest_point_height
 from biped.reports.recording import APPLICATION_ID, LINK_COLORS, LINKS, write_recording
 
-from browser import chromium, open_page
+from browser import chromium, keep_artifact, open_page, stop_group
 from conftest import jump
 
 RERUN = str(Path(sys.executable).with_name("rerun"))
@@ -342,16 +340,8 @@ def test_web_viewer_draws_the_robot(tmp_path, rerun_env):
                 if drawn_upright(found) or time.monotonic() > deadline:
                     break
     finally:
-        os.killpg(server.pid, signal.SIGTERM)
-        try:
-            server.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            os.killpg(server.pid, signal.SIGKILL)
-            server.wait(timeout=10)
-    kept = Path(os.environ.get("BIPED_TEST_ARTIFACTS", tmp_path))
-    if kept != tmp_path:
-        kept.mkdir(parents=True, exist_ok=True)
-        shutil.copy(shot, kept / shot.name)
+        stop_group(server, grace=10)
+    keep_artifact(shot, tmp_path, shot.name)
     counts = {link: len(p) for link, p in found.items()}
     assert all(n >= 50 for n in counts.values()), f"link colours in the robot view: {counts}; see {shot}"
     # y up, ground at the bottom: the foot is drawn below the torso (image rows grow downwards)
