@@ -6,7 +6,7 @@ from biped.engine.jump import simulate
 from biped.engine.landing import LandingPlan
 from biped.model.parameters import Parameters
 from biped.mujoco import campaign as cp
-from biped.mujoco.replay import replay
+from biped.mujoco.replay import LANDING_TRACKING, replay
 
 
 def test_perturbations_are_seeded_and_within_their_ranges():
@@ -61,3 +61,37 @@ def test_closed_loop_replans_and_stands_nominally(landing_jump):
     assert landed.stands and landed.run.diverged_at is None
     record = cp.trial(landing_jump, 0, plan=plan)
     assert "replan" in record and isinstance(record["stands"], bool)
+
+
+def test_the_levelled_foot_lands_flat_when_the_leg_is_off_the_plan(landing_jump):
+    from biped.mujoco.replay import TRACKING, Gains
+
+    error = (0.02, -0.02, 0.02)  # rad on phi1, phi2, phi3 at the start: the whole body turns in flight
+    pitch = {}
+    for level in (False, True):
+        run = replay(landing_jump, feedback=Gains(level_foot=level), initial_angle_error=error)
+        pitch[level] = abs(run.q[run.touchdown_index, 2])
+    assert pitch[False] > 0.02 and pitch[True] < 1e-4  # measured: 0.044 and 6e-8 rad
+    # without level_foot, the PD torques are the joint errors times the gains, as before
+    qpos, qvel = np.linspace(0.1, 0.6, 6), np.linspace(-1, 1, 6)
+    plan_q, plan_v = qpos + 0.01, qvel - 0.2
+    for flight in (False, True):
+        kp, kd = TRACKING.of(flight)
+        assert np.allclose(TRACKING.torques(plan_q, plan_v, qpos, qvel, flight), kp * 0.01 - kd * 0.2)
+    levelled = Gains(level_foot=True).torques(plan_q, plan_v, qpos, qvel, flight=True)
+    assert levelled[0] == pytest.approx(20.0 * (qpos[2] - plan_q[2]) + 0.2 * (qvel[2] - plan_v[2]))
+
+
+def test_an_early_touchdown_starts_the_landing_and_a_late_one_keeps_the_clock(landing_jump):
+    plan_td, plan_end = landing_jump.t[landing_jump.touchdown_index], landing_jump.t[-1]
+    dt = landing_jump.params.dt
+    early = replay(landing_jump, feedback=LANDING_TRACKING, floor_shift=0.02, retime=True)
+    ahead = plan_td - early.t[early.touchdown_index]
+    assert ahead > 5 * dt  # measured: 34 ms early on a floor 2 cm higher
+    # the plan's landing ran from MuJoCo's touchdown: it ends that much earlier, to a step
+    assert abs((plan_end - early.t[early.plan_end]) - ahead) <= dt * (1 + 1e-9)
+    clocked = replay(landing_jump, feedback=LANDING_TRACKING, floor_shift=0.02)
+    assert clocked.t[clocked.plan_end] == plan_end
+    late = replay(landing_jump, feedback=LANDING_TRACKING, floor_shift=-0.02, retime=True)
+    assert late.t[late.touchdown_index] > plan_td and late.t[late.plan_end] == plan_end
+    assert np.array_equal(late.t, replay(landing_jump, feedback=LANDING_TRACKING, floor_shift=-0.02).t)

@@ -11,7 +11,10 @@ Each trial (:func:`perturbation`, from its seed alone: ``numpy.random.default_rn
 
 and runs :func:`biped.mujoco.replay.landing`: the jump with feed-forward plus PD tracking of the plan to
 its end, then the final posture held, every joint torque saturated at the preset's limits
-(:mod:`biped.analysis.limits`). Whether the robot stands is read from MuJoCo's state, as for the
+(:mod:`biped.analysis.limits`). The controller is :data:`biped.mujoco.replay.LANDING_TRACKING`: in
+flight the ankle keeps the foot level (its own pitch, not the ankle angle, against the plan's), and a
+touchdown earlier than the plan's starts the planned landing then (``retime``). Both only use what a
+robot measures (the foot's pitch, its contact) and neither knows the perturbation. Whether the robot stands is read from MuJoCo's state, as for the
 nominal landing. Each trial's record (:func:`trial`): ``seed``, ``perturbation``, ``stands``,
 ``peak_vertical_grf_mg`` (the largest 5 ms mean of MuJoCo's vertical floor force after touchdown, in
 weights m g, :func:`biped.analysis.checks.averaged_peak`) and ``peak_torque`` (N m by joint).
@@ -30,7 +33,7 @@ from ..analysis.checks import averaged_peak
 from ..analysis.inverse_dynamics import JOINTS
 from ..analysis.limits import CheckLimits
 from ..engine.trajectory import Trajectory
-from .replay import landing
+from .replay import LANDING_TRACKING, landing
 
 #: The ranges of the drawn perturbations (module docstring).
 RANGES = {"torso_mass_factor": (0.9, 1.1), "delay": (0.0, 0.002), "mu": (0.6, 1.0), "floor_shift": (-0.02, 0.02),
@@ -53,11 +56,12 @@ def trial(trajectory: Trajectory, seed: int, limits: CheckLimits = CheckLimits()
     saturation = [getattr(limits, f"{j}_torque") for j in JOINTS]
     replan = None
     if plan is None:
-        landed = landing(trajectory, torque_limit=saturation, **drawn)
+        landed = landing(trajectory, torque_limit=saturation, feedback=LANDING_TRACKING, retime=True, **drawn)
     else:
         from .closed_loop import closed_loop_landing
 
-        landed, replan = closed_loop_landing(trajectory, plan, torque_limit=saturation, **drawn)
+        landed, replan = closed_loop_landing(trajectory, plan, torque_limit=saturation, feedback=LANDING_TRACKING,
+                                             **drawn)
     run = landed.run
     weight = run.params.total_mass * run.params.g  # the perturbed robot's weight
     w = landed.window  # touchdown to the fall (or the end); one sample when it falls on touching down

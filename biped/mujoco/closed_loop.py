@@ -179,8 +179,7 @@ def closed_loop_landing(trajectory: Trajectory, plan: LandingPlan, *, torque_lim
             mid = t + step / 2
             ff = _phase_aware_interpolation(t_plan, tau_plan, phase_plan, [mid])[0] if in_plan else tau_plan[-1]
             j = max(0, int(after[0]) - 1) if in_plan else len(t_plan) - 1  # the plan's sample at this time
-            kp, kd = feedback.of(flight=not flat)
-            command = ff + kp * (qpos_plan[j, 3:] - d.qpos[3:]) + kd * (qvel_plan[j, 3:] - d.qvel[3:])
+            command = ff + feedback.torques(qpos_plan[j], qvel_plan[j], d.qpos, d.qvel, flight=not flat)
             if delay > 0:
                 issued.append((t, command))
                 command = _delayed(issued, t - delay, resting)

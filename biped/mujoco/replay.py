@@ -61,15 +61,37 @@ class Gains:
     kd_support: tuple[float, float, float] = (100.0, 100.0, 50.0)
     kp_flight: tuple[float, float, float] = (20.0, 2000.0, 1000.0)
     kd_flight: tuple[float, float, float] = (0.2, 100.0, 50.0)
+    #: In flight, the ankle's PD acts on the foot's own pitch phi0 (an IMU on the foot, or the shank's IMU
+    #: plus the ankle encoder) towards the plan's, instead of on the ankle angle phi1 - phi0: the foot
+    #: then arrives flat even when the leg above it is off the plan (a perturbed takeoff turns the whole
+    #: body in flight). False: the ankle angle, as every replay of notebook 07.
+    level_foot: bool = False
 
     def of(self, flight: bool) -> tuple[np.ndarray, np.ndarray]:
         if flight:
             return np.asarray(self.kp_flight), np.asarray(self.kd_flight)
         return np.asarray(self.kp_support), np.asarray(self.kd_support)
 
+    def torques(self, plan_qpos, plan_qvel, qpos, qvel, flight: bool) -> np.ndarray:
+        """The PD torques (ankle, knee, hip), N m, towards the plan's sample (MuJoCo's qpos and qvel, (6,)).
+
+        The joint errors are the plan's relative angles minus MuJoCo's. With :attr:`level_foot`, in flight,
+        the ankle's error is the foot's pitch against the plan's: the torque that turns the foot back
+        (a positive ankle torque turns the foot backwards, phi0 down, against the shank)."""
+        kp, kd = self.of(flight)
+        error, rate = plan_qpos[3:] - qpos[3:], plan_qvel[3:] - qvel[3:]
+        if flight and self.level_foot:
+            error, rate = error.copy(), rate.copy()
+            error[0], rate[0] = qpos[2] - plan_qpos[2], qvel[2] - plan_qvel[2]
+        return kp * error + kd * rate
+
 
 #: Feed-forward plus PD on the planned joint angles (the "tracking" replay).
 TRACKING = Gains()
+#: The landing controller of the campaigns (:mod:`biped.mujoco.campaign`): :data:`TRACKING`'s gains with
+#: the foot levelled in flight (:attr:`Gains.level_foot`); the campaigns also start the landing at an
+#: early touchdown (``retime`` of :func:`replay`).
+LANDING_TRACKING = Gains(level_foot=True)
 #: Softer tracking (stiffness / 16, damping / 5): worse against a model error, but it tolerates an
 #: actuation delay of a few ms that makes :data:`TRACKING` oscillate (notebook 07's table).
 SOFT_TRACKING = Gains(kp_support=(125.0, 125.0, 60.0), kd_support=(20.0, 20.0, 10.0),
@@ -310,7 +332,7 @@ def _contact_state(robot: Robot, d: mujoco.MjData):
 def replay(trajectory: Trajectory, *, feedback: Gains | None = None, torso_mass_factor: float = 1.0,
            initial_angle_error=(0.0, 0.0, 0.0), delay: float = 0.0, hold_time: float = 0.0,
            hold: Gains = HOLD, mu: float | None = None, floor_shift: float = 0.0,
-           torque_limit=None) -> Replay:
+           torque_limit=None, retime: bool = False) -> Replay:
     """Run ``trajectory`` forward in MuJoCo and return the :class:`Replay`.
 
     Parameters
@@ -338,6 +360,15 @@ def replay(trajectory: Trajectory, *, feedback: Gains | None = None, torso_mass_
     torque_limit : (3,) N m, optional
         Every joint torque (motor and servo together) saturates at +-this (ankle, knee, hip): a preset's
         ``*_torque`` (:mod:`biped.analysis.limits`).
+    retime : bool
+        A touchdown that comes early starts the landing, as a robot's contact sensor would: when MuJoCo's
+        foot touches the floor (after it lifted :data:`LIFT_HEIGHT`) before the plan's touchdown sample,
+        the plan jumps to that sample and goes on from there, its clock shifted. A late floor is met on
+        the plan's clock: the planned landing begins in the air, the leg already absorbing, so that the
+        foot meets the floor at the small speed of the planned deceleration, not at the body's speed
+        (holding the touchdown posture to wait for the floor lands the foot at the body's 2-3 m/s: it
+        was tried, and the impacts doubled). The samples after an early touchdown are not on the plan's
+        times. False: the plan's clock throughout (every replay of notebook 07).
 
     The plan's torque over each step is its value at the step's midpoint (interpolated within the
     phase, :func:`_phase_aware_interpolation`): RK4 holds a control constant over a step.
@@ -371,47 +402,57 @@ def replay(trajectory: Trajectory, *, feedback: Gains | None = None, torso_mass_
     hold_ff = static_torques(robot, final)
     n_plan = len(t_plan) - 1
     n_hold = int(np.ceil(hold_time / HOLD_STEP - 1e-9)) if hold_time > 0 else 0
-    times = np.concatenate([t_plan, t_plan[-1] + HOLD_STEP * np.arange(1, n_hold + 1)])
-    mids = 0.5 * (times[:-1] + times[1:])
-    feedforward = _phase_aware_interpolation(t_plan, tau_plan, phase, mids)
+    feedforward = _phase_aware_interpolation(t_plan, tau_plan, phase, 0.5 * (t_plan[:-1] + t_plan[1:]))
     issued = []  # (time issued, command): what a delayed actuator has yet to apply
+    has_flight = bool(np.any(phase == FLIGHT))
+    touchdown = planned_touchdown_index(trajectory) if has_flight else n_plan
+    if retime and touchdown >= n_plan:
+        retime = False  # no flight, or nothing planned after the touchdown: the hold starts at the plan's end
 
-    M = len(times)
-    q, qd = np.zeros((M, 12)), np.zeros((M, 12))
-    torque, grf, cop = np.zeros((M, 3)), np.zeros((M, 2)), np.zeros(M)
-    foot_contact, other_contact = np.zeros(M, bool), np.zeros(M, bool)
+    rows = []  # per sample: t, q, qd, torque, grf, cop, foot contact, other contact
     links = set()
     diverged = None
-    half_way = 0.5 * float(trajectory.q[planned_touchdown_index(trajectory), 0]) if floor_shift else 0.0  # m
+    half_way = 0.5 * float(trajectory.q[touchdown, 0]) if floor_shift else 0.0  # m
     shifted = False
-    for k in range(M):
+    j, offset, held = 0, 0.0, 0  # the plan's sample, the plan's clock against MuJoCo's (s), hold steps
+    lifted, landed, plan_end = False, False, None
+    while True:
+        t_now = t_plan[j] + offset + HOLD_STEP * held
         # state first (positions and rates do not depend on the control), then the command, then the
         # forward dynamics with that command: mj_RungeKutta takes its first stage from d.qacc, which
         # must be this step's, not the previous command's (an error of order dt at every torque jump)
         mujoco.mj_forward(model, d)
-        q[k] = body_state(robot, d)
-        qd[k] = _body_rates(robot, d)
-        if floor_shift and not shifted and q[k, 0] >= half_way:  # the foot over the step, in the air
+        q_now, qd_now = body_state(robot, d), _body_rates(robot, d)
+        if floor_shift and not shifted and q_now[0] >= half_way:  # the foot over the step, in the air
             model.geom_pos[robot.floor_geom, 2] += floor_shift
             shifted = True
             mujoco.mj_forward(model, d)
-        flat = _foot_flat(robot, _flat_contacts(robot, d))  # positions only: no forces needed here
+        along = _flat_contacts(robot, d)  # positions only: no forces needed here
+        flat = _foot_flat(robot, along)
         if not (np.all(np.isfinite(d.qvel)) and np.max(np.abs(d.qvel)) < DIVERGED_RATE):
-            diverged = float(times[k])
+            diverged = float(t_now)
             break
-        if k == M - 1:
-            command = torque[k - 1]
-        elif k < n_plan:
-            command = feedforward[k].copy()
+        if retime and j < touchdown and not landed:
+            lifted = lifted or q_now[1] > LIFT_HEIGHT
+            if lifted and along:  # MuJoCo's touchdown came early: the plan's landing from its first sample, now
+                landed = True
+                j, offset = touchdown, t_now - t_plan[touchdown]
+        if j == n_plan and plan_end is None:
+            plan_end = len(rows)
+        last = j == n_plan and held == n_hold
+        if last:
+            command = rows[-1][3]
+        elif j < n_plan:
+            step = t_plan[j + 1] - t_plan[j]
+            command = feedforward[j].copy()
             if feedback is not None:
-                kp, kd = feedback.of(flight=not flat)
-                command += kp * (plan_qpos[k, 3:] - d.qpos[3:]) + kd * (plan_qvel[k, 3:] - d.qvel[3:])
+                command += feedback.torques(plan_qpos[j], plan_qvel[j], d.qpos, d.qvel, flight=not flat)
             if delay > 0:
-                issued.append((times[k], command))
-                command = _delayed(issued, times[k] - delay, resting)
-            model.opt.timestep = times[k + 1] - times[k]
+                issued.append((t_now, command))
+                command = _delayed(issued, t_now - delay, resting)
+            model.opt.timestep = step
         else:
-            if k == n_plan:  # the hold: servos on the final angles, implicit in their damping
+            if held == 0:  # the hold: servos on the final angles, implicit in their damping
                 set_servo_gains(robot, hold.kp_support, hold.kd_support)
                 model.opt.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
                 model.opt.timestep = HOLD_STEP
@@ -424,20 +465,24 @@ def replay(trajectory: Trajectory, *, feedback: Gains | None = None, torso_mass_
             if np.any(np.abs(total) > limit):
                 d.ctrl[:3] = np.clip(total, -limit, limit) - d.actuator_force[3:]
                 mujoco.mj_forward(model, d)
-        torque[k] = d.actuator_force[:3] + d.actuator_force[3:]
-        grf[k], cop[k], foot_contact[k], others, _ = _contact_state(robot, d)
-        other_contact[k] = bool(others)
+        grf, cop, foot, others, _ = _contact_state(robot, d)
+        rows.append((t_now, q_now, qd_now, d.actuator_force[:3] + d.actuator_force[3:], grf, cop, foot, bool(others)))
         links.update(others)
-        if k == M - 1:
+        if last:
             break
-        if k < n_plan:
+        if j < n_plan:
             mujoco.mj_RungeKutta(model, d, 4)
+            j += 1
         else:
             mujoco.mj_step(model, d)
-    end = M if diverged is None else k
-    cut = lambda a: a[:end]  # noqa: E731
-    return Replay(t=cut(times), q=cut(q), qd=cut(qd), torque=cut(torque), grf=cut(grf), cop=cut(cop),
-                  foot_contact=cut(foot_contact), other_contact=cut(other_contact), plan_end=n_plan,
+            held += 1
+    if not rows:  # blew up at the first sample
+        return Replay(t=np.zeros(0), q=np.zeros((0, 12)), qd=np.zeros((0, 12)), torque=np.zeros((0, 3)),
+                      grf=np.zeros((0, 2)), cop=np.zeros(0), foot_contact=np.zeros(0, bool),
+                      other_contact=np.zeros(0, bool), plan_end=0, params=model_params, diverged_at=diverged)
+    t, q, qd, torque, grf, cop, foot_contact, other_contact = (np.array(c) for c in zip(*rows))
+    return Replay(t=t, q=q, qd=qd, torque=torque, grf=grf, cop=cop, foot_contact=foot_contact.astype(bool),
+                  other_contact=other_contact.astype(bool), plan_end=plan_end if plan_end is not None else len(rows),
                   params=model_params, contact_links=tuple(sorted(links)), diverged_at=diverged)
 
 
