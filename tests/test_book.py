@@ -175,12 +175,23 @@ def test_the_verdict_shows_the_safe_and_optimal_jumps_only_when_their_runs_exist
     assert list(rows) == ["config1", "config2", "safe_jump", "optimal_jump"]
     assert rows["safe_jump"]["stands"] is True and rows["safe_jump"]["checks"] is True
     assert "stands in 4 of 5 perturbed MuJoCo replays" in rows["safe_jump"]["notes"]
-    assert "peak vertical force 8.0 m g" in rows["safe_jump"]["notes"]
+    assert "peak vertical force 8.0 m g in them" in rows["safe_jump"]["notes"]
+    assert rows["safe_jump"]["campaign"] == (4, 5) and rows["config1"]["campaign"] is None
+    assert rows["config1"]["torques"] == (1.0, 179.0, 230.0) and rows["config1"]["powers"] == (1.0, 1400.0, 2600.0)
+    # the 5 ms force in weights, the speeds from the checks, the CoM's rise over takeoff
+    weighed = _jump(parameters={"m0": 1.0, "m1": 3.0, "m2": 5.0, "m3": 20.0, "g": 10.0},
+                    checks={"ok": True, "max_vertical_grf_averaged": 1015.0, "peak_speed_ankle": 2.0,
+                            "peak_speed_knee": 15.3, "peak_speed_hip": 15.8},
+                    com_max_height=1.5, takeoff={"com": [0.2, 0.75]})
+    row = verdict_rows({"safe_jump": weighed})[0]
+    assert row["force_mg"] == pytest.approx(3.5) and row["speeds"] == (2.0, 15.3, 15.8)
+    assert row["rise"] == pytest.approx(0.75) and rows["config1"]["rise"] is None and rows["config1"]["force_mg"] is None
     assert rows["optimal_jump"]["notes"] == ["SLSQP 1.16: converged in 41 iterations, 3.2 s, objective 12.5"]
     failed = verdict_rows({"optimal_jump": _jump(solver={"name": "SLSQP", "converged": False})})
     assert failed[0]["notes"] == ["SLSQP: did not converge"]
     page = front_page(tmp_path, {"runs": {**paper, **more}}, [])
     assert "id='verdict-safe_jump'" in page and "id='verdict-optimal_jump'" in page
+    assert "<td>4 of 5</td>" in page and "<td>1 / 179 / 230</td>" in page and "<td>0.00 / 1.40 / 2.60</td>" in page
     assert "id='verdict-safe_jump'" not in front_page(tmp_path, {"runs": paper}, [])
 
 

@@ -481,7 +481,7 @@ def verdict_rows(runs: dict) -> list[dict]:
         if campaign:
             notes.append(f"stands in {campaign['stand']} of {campaign['cases']} perturbed MuJoCo replays")
             if campaign["peak_vertical_grf_mg"] is not None:
-                notes.append(f"peak vertical force {campaign['peak_vertical_grf_mg']:.1f} m g")
+                notes.append(f"peak vertical force {campaign['peak_vertical_grf_mg']:.1f} m g in them")
         solver = record.get("solver") if isinstance(record.get("solver"), dict) else None
         if solver:
             name = " ".join(str(solver[k]) for k in ("name", "version") if solver.get(k) is not None)
@@ -492,27 +492,76 @@ def verdict_rows(runs: dict) -> list[dict]:
                                 else ""))
             else:
                 notes.append(f"{name}: did not converge")
+        checks = record.get("checks") if isinstance(record.get("checks"), dict) else {}
         rows.append({"run": run, "what": what, "travel": record.get("foot_horizontal_distance"),
                      "paper_travel": record.get("paper", {}).get("foot_horizontal_distance"),
-                     "flight_time": record.get("flight_time"), "peak_torque": _largest(record.get("peak_torque")),
-                     "checks": record.get("checks", {}).get("ok"), "stands": stands, "notes": notes})
+                     "flight_time": record.get("flight_time"), "rise": _rise(record),
+                     "peak_torque": _largest(record.get("peak_torque")),
+                     "torques": _per_joint(record.get("peak_torque")),
+                     "speeds": _per_joint({j: checks.get(f"peak_speed_{j}") for j in JOINTS}),
+                     "powers": _per_joint(record.get("peak_power")), "force_mg": _force_mg(record),
+                     "checks": checks.get("ok"), "stands": stands,
+                     "campaign": (campaign["stand"], campaign["cases"]) if campaign else None, "notes": notes})
     return rows
+
+
+def _number(value):
+    return value if isinstance(value, (int, float)) and not isinstance(value, bool) else None
+
+
+def _per_joint(value) -> tuple | None:
+    """(ankle, knee, hip) of a per-joint record, None where a joint is missing; None without a record."""
+    if not isinstance(value, dict):
+        return None
+    joints = tuple(_number(value.get(j)) for j in JOINTS)
+    return joints if any(v is not None for v in joints) else None
+
+
+def _rise(record: dict) -> float | None:
+    """How far the CoM rises over its takeoff height, m."""
+    top, takeoff = _number(record.get("com_max_height")), record.get("takeoff")
+    start = takeoff.get("com") if isinstance(takeoff, dict) else None
+    if top is None or not isinstance(start, list) or len(start) != 2 or _number(start[1]) is None:
+        return None
+    return top - start[1]
+
+
+def _force_mg(record: dict) -> float | None:
+    """The largest vertical ground force averaged over the checks' window (5 ms under h1), in weights m g
+    (the stance's for a jump without a landing phase)."""
+    checks = record.get("checks") if isinstance(record.get("checks"), dict) else {}
+    force, p = _number(checks.get("max_vertical_grf_averaged")), record.get("parameters", {})
+    masses = [_number(p.get(f"m{i}")) for i in range(4)] if isinstance(p, dict) else [None]
+    if force is None or None in masses or _number(p.get("g")) is None:
+        return None
+    return force / (sum(masses) * p["g"])
 
 
 def _verdict_table(rows: list[dict]) -> str:
     def number(value, fmt):
         return e(fmt.format(value)) if isinstance(value, (int, float)) and not isinstance(value, bool) else "–"
 
+    def joints(values, fmt, scale=1.0):
+        if values is None:
+            return "–"
+        return " / ".join("–" if v is None else e(fmt.format(v * scale)) for v in values)
+
     body = []
     for r in rows:
         stands = {True: "<td class='ok'>yes</td>", False: "<td class='fail'>no</td>"}.get(r["stands"], "<td>–</td>")
+        campaign = r.get("campaign")
         body.append(f"<tr id='verdict-{e(r['run'])}'><th scope='row' class='text'>{e(r['what'])} (<code>{e(r['run'])}"
                     f"</code>)</th><td>{number(r['travel'], '{:.3f}')}</td><td>{number(r['paper_travel'], '{:.2f}')}</td>"
-                    f"<td>{number(r['flight_time'], '{:.3f}')}</td><td>{number(r['peak_torque'], '{:.0f}')}</td>"
+                    f"<td>{number(r['flight_time'], '{:.3f}')}</td><td>{number(r.get('rise'), '{:.2f}')}</td>"
+                    f"<td>{joints(r.get('torques'), '{:.0f}')}</td><td>{joints(r.get('speeds'), '{:.1f}')}</td>"
+                    f"<td>{joints(r.get('powers'), '{:.2f}', 1e-3)}</td><td>{number(r.get('force_mg'), '{:.2f}')}</td>"
                     + (_cell(r["checks"]) if r["checks"] is not None else "<td>–</td>") + stands
+                    + (f"<td>{campaign[0]} of {campaign[1]}</td>" if campaign else "<td>–</td>")
                     + f"<td class='text'>{e('; '.join(r['notes']))}</td></tr>")
     return ("<table id='verdict'><thead><tr><th>jump</th><th>foot travel (m)</th><th>the paper (m)</th>"
-            "<th>flight time (s)</th><th>peak torque (N m)</th><th>physical checks</th><th>ends standing</th>"
+            "<th>flight time (s)</th><th>CoM rise (m)</th><th>peak torque ankle / knee / hip (N m)</th>"
+            "<th>peak speed (rad/s)</th><th>peak power (kW)</th><th>largest 5 ms vertical force (m g)</th>"
+            "<th>physical checks</th><th>ends standing</th><th>perturbed MuJoCo trials standing</th>"
             f"<th>what else</th></tr></thead><tbody>{''.join(body)}</tbody></table>")
 
 
