@@ -95,3 +95,20 @@ def test_an_early_touchdown_starts_the_landing_and_a_late_one_keeps_the_clock(la
     late = replay(landing_jump, feedback=LANDING_TRACKING, floor_shift=-0.02, retime=True)
     assert late.t[late.touchdown_index] > plan_td and late.t[late.plan_end] == plan_end
     assert np.array_equal(late.t, replay(landing_jump, feedback=LANDING_TRACKING, floor_shift=-0.02).t)
+
+
+def test_a_torso_turned_by_the_plan_is_not_a_fall():
+    from biped.mujoco.replay import FALL_PITCH, Replay, fallen
+
+    n = 50
+    q = np.zeros((n, 12))
+    q[:, 11] = np.linspace(0.8, 0.0, n)  # the landing turns the torso 0.8 rad back to the held posture
+    run = Replay(t=np.arange(n) * 1e-3, q=q, qd=np.zeros((n, 12)), torque=np.zeros((n, 3)), grf=np.zeros((n, 2)),
+                 cop=np.zeros(n), foot_contact=np.ones(n, bool), other_contact=np.zeros(n, bool), plan_end=n - 1,
+                 params=Parameters(), planned_torso=q[:, 11].copy())
+    assert not fallen(run).any()
+    off = run.planned_torso.copy()
+    off[30:] += FALL_PITCH * 1.01  # the torso 0.5 rad off the plan's from sample 30 on
+    assert np.flatnonzero(fallen(Replay(**{**run.__dict__, "planned_torso": off})))[0] == 30
+    # without the plan's angles, the fall is measured from the torso when the hold began (the old rule)
+    assert fallen(Replay(**{**run.__dict__, "planned_torso": None}))[0]

@@ -99,7 +99,7 @@ def closed_loop_landing(trajectory: Trajectory, plan: LandingPlan, *, torque_lim
     first = _phase_aware_interpolation(t_plan, tau_plan, phase_plan, [0.0])[0] if delay == 0 else resting
     _preload(robot, d, start, first, trajectory.grf[0, 1] if delay == 0 else params.total_mass * params.g)
 
-    log = {k: [] for k in ("t", "q", "qd", "torque", "grf", "cop", "foot", "other")}
+    log = {k: [] for k in ("t", "q", "qd", "torque", "grf", "cop", "foot", "other", "torso")}
     info = {"takeoff_replan": False, "touchdown_replan": False, "foot_x": None, "replan_error": None}
     issued = []
     takeoff_k = int(np.count_nonzero(phase_plan == STANCE)) - 1
@@ -174,12 +174,14 @@ def closed_loop_landing(trajectory: Trajectory, plan: LandingPlan, *, torque_lim
         if stage == "hold":
             command = hold_ff
             step = HOLD_STEP
+            steered = float(np.sum(final[2:6]))
         else:
             step = float(t_plan[after[0]] - t) if in_plan else params.dt
             mid = t + step / 2
             ff = _phase_aware_interpolation(t_plan, tau_plan, phase_plan, [mid])[0] if in_plan else tau_plan[-1]
             j = max(0, int(after[0]) - 1) if in_plan else len(t_plan) - 1  # the plan's sample at this time
             command = ff + feedback.torques(qpos_plan[j], qvel_plan[j], d.qpos, d.qvel, flight=not flat)
+            steered = float(np.sum(qpos_plan[j, 2:6]))  # the torso angle phi3 of the plan's sample
             if delay > 0:
                 issued.append((t, command))
                 command = _delayed(issued, t - delay, resting)
@@ -192,7 +194,8 @@ def closed_loop_landing(trajectory: Trajectory, plan: LandingPlan, *, torque_lim
                 mujoco.mj_forward(model, d)
         grf, cop, touching, others, _ = _contact_state(robot, d)
         for key, value in (("t", t), ("q", q_now), ("qd", qd_now), ("torque", d.actuator_force[:3] + d.actuator_force[3:]),
-                           ("grf", grf), ("cop", cop), ("foot", touching), ("other", bool(others))):
+                           ("grf", grf), ("cop", cop), ("foot", touching), ("other", bool(others)),
+                           ("torso", steered)):
             log[key].append(np.copy(value))
         if stage == "hold" and t >= hold_until - 1e-12:
             break
@@ -210,7 +213,7 @@ def closed_loop_landing(trajectory: Trajectory, plan: LandingPlan, *, torque_lim
     run = Replay(t=arrays["t"], q=arrays["q"], qd=arrays["qd"], torque=arrays["torque"], grf=arrays["grf"],
                  cop=arrays["cop"], foot_contact=arrays["foot"].astype(bool), other_contact=arrays["other"].astype(bool),
                  plan_end=plan_end_index if plan_end_index is not None else n - 1, params=model_params,
-                 diverged_at=diverged)
+                 diverged_at=diverged, planned_torso=arrays["torso"])
     td = landed_at
     down = fallen(run)
     after = np.flatnonzero(down[td:]) if td is not None else np.array([], int)

@@ -203,6 +203,9 @@ class Replay(CentreOfMassSamples):
         where nothing touches, the foot centre's x (and ``grf`` is 0).
     foot_contact : (M,) bool, the foot touches the floor.  other_contact : (M,) bool, another link does.
     plan_end : int, index of the sample at the Trajectory's last time (where a hold begins).
+    planned_torso : (M,) rad or None, the torso angle phi3 the controller was steering to at each sample:
+        the plan's at the sample it tracked, then the held posture's (:func:`fallen` measures the fall
+        from it). None: unknown, and the fall is measured from the torso's angle when the hold began.
     contact_links : the links other than the foot that touched the floor.
     diverged_at : s, the time the run blew up (a joint rate beyond :data:`DIVERGED_RATE`), where it
         stopped; None if it ran to the end.
@@ -221,6 +224,7 @@ class Replay(CentreOfMassSamples):
     params: object
     contact_links: tuple = field(default=())
     diverged_at: float | None = None
+    planned_torso: np.ndarray | None = None
 
     # com, com_velocity: CentreOfMassSamples
 
@@ -466,7 +470,8 @@ def replay(trajectory: Trajectory, *, feedback: Gains | None = None, torso_mass_
                 d.ctrl[:3] = np.clip(total, -limit, limit) - d.actuator_force[3:]
                 mujoco.mj_forward(model, d)
         grf, cop, foot, others, _ = _contact_state(robot, d)
-        rows.append((t_now, q_now, qd_now, d.actuator_force[:3] + d.actuator_force[3:], grf, cop, foot, bool(others)))
+        rows.append((t_now, q_now, qd_now, d.actuator_force[:3] + d.actuator_force[3:], grf, cop, foot, bool(others),
+                     float(trajectory.q[j, PHI[3]])))
         links.update(others)
         if last:
             break
@@ -480,10 +485,10 @@ def replay(trajectory: Trajectory, *, feedback: Gains | None = None, torso_mass_
         return Replay(t=np.zeros(0), q=np.zeros((0, 12)), qd=np.zeros((0, 12)), torque=np.zeros((0, 3)),
                       grf=np.zeros((0, 2)), cop=np.zeros(0), foot_contact=np.zeros(0, bool),
                       other_contact=np.zeros(0, bool), plan_end=0, params=model_params, diverged_at=diverged)
-    t, q, qd, torque, grf, cop, foot_contact, other_contact = (np.array(c) for c in zip(*rows))
+    t, q, qd, torque, grf, cop, foot_contact, other_contact, torso = (np.array(c) for c in zip(*rows))
     return Replay(t=t, q=q, qd=qd, torque=torque, grf=grf, cop=cop, foot_contact=foot_contact.astype(bool),
                   other_contact=other_contact.astype(bool), plan_end=plan_end if plan_end is not None else len(rows),
-                  params=model_params, contact_links=tuple(sorted(links)), diverged_at=diverged)
+                  params=model_params, contact_links=tuple(sorted(links)), diverged_at=diverged, planned_torso=torso)
 
 
 def _preload(robot: Robot, d: mujoco.MjData, qpos, ctrl, vertical_force: float) -> None:
@@ -620,9 +625,14 @@ class Landing:
 
 def fallen(run: Replay) -> np.ndarray:
     """Samples (M,) at which the robot lies fallen: a link other than the foot touches the floor, or
-    the torso has pitched more than :data:`FALL_PITCH` from the held posture's torso angle."""
-    held_torso = run.q[min(run.plan_end, len(run.q) - 1), 11]
-    return run.other_contact | (np.abs(run.q[:, 11] - held_torso) > FALL_PITCH)
+    the torso has pitched more than :data:`FALL_PITCH` from the angle the controller was steering it to
+    (``planned_torso``: the plan's at that sample, the held posture's in the hold; a landing that turns
+    the torso by design is not a fall). A Replay without it: from the torso's angle when the hold began."""
+    if run.planned_torso is not None:
+        reference = run.planned_torso
+    else:
+        reference = run.q[min(run.plan_end, len(run.q) - 1), 11]
+    return run.other_contact | (np.abs(run.q[:, 11] - reference) > FALL_PITCH)
 
 
 def fall_reason(run: Replay, k: int) -> str:
