@@ -82,6 +82,13 @@ class LandingPlan:
         ``"velocity"`` (where the CoM velocity points at the ankle, the issue's first idea: it cannot
         come to rest, and :func:`simulate_landing` says so).
     max_duration : s, the longest landing accepted.
+    torso : None (the landing above: ZMP at the foot centre, H_cm = 0), or the torso's rest angle phi3
+        (rad), or ``"hold"`` (its touchdown angle): the torso-pitch landing of
+        :mod:`biped.engine.torso_landing` (CoM path and torso pitch prescribed, the ZMP free in the foot).
+    touchdown_offset : m, with ``torso``: the CoM's offset from the foot centre at touchdown (negative:
+        the foot lands ahead of the CoM); the flight delivers it (:func:`landing_gap`) in place of the
+        capture gap.
+    settle_time : s, with ``torso``: when the CoM's horizontal offset and the torso come to rest.
     """
 
     touchdown_height: float = 0.55
@@ -91,6 +98,9 @@ class LandingPlan:
     rest_tolerance: float = 1e-5
     aim: str = "capture"
     max_duration: float = 10.0
+    torso: object = None
+    touchdown_offset: float = -0.1
+    settle_time: float = 0.5
 
     def __post_init__(self):
         for name in ("touchdown_height", "drop", "rise_time", "rest_tolerance", "max_duration"):
@@ -102,9 +112,25 @@ class LandingPlan:
             raise ValueError(f"landing rise: {self.rise!r} must be a finite number >= 0")
         if self.aim not in AIMS:
             raise ValueError(f"landing aim: unknown aim {self.aim!r}; expected one of {', '.join(AIMS)}")
+        if self.torso is not None and self.torso != "hold" and (
+                isinstance(self.torso, bool) or not isinstance(self.torso, (int, float))
+                or not math.isfinite(self.torso)):
+            raise ValueError(f"landing torso: {self.torso!r} must be None, 'hold' or a finite angle in rad")
+        if isinstance(self.touchdown_offset, bool) or not isinstance(self.touchdown_offset, (int, float)) \
+                or not math.isfinite(self.touchdown_offset):
+            raise ValueError(f"landing touchdown_offset: {self.touchdown_offset!r} must be a finite number (m)")
+        if isinstance(self.settle_time, bool) or not isinstance(self.settle_time, (int, float)) \
+                or not (math.isfinite(self.settle_time) and self.settle_time > 0):
+            raise ValueError(f"landing settle_time: {self.settle_time!r} must be a positive finite number (s)")
 
     def as_dict(self) -> dict:
-        return asdict(self)
+        """The plan as plain values; without ``torso`` the fields of the torso-pitch landing are left
+        out (the records of the landing with H_cm = 0 stay as they were)."""
+        out = asdict(self)
+        if self.torso is None:
+            for name in ("torso", "touchdown_offset", "settle_time"):
+                del out[name]
+        return out
 
 
 @dataclass(frozen=True)
@@ -267,7 +293,9 @@ def landing_gap(q, qd, params: Parameters, plan: LandingPlan) -> GapPolynomials:
     com, v = centre_of_mass(q, params)[0], centre_of_mass(qd, params)[0]
     d0y, vx, Y = float(com[1] - q[1]), float(v[0]), plan.touchdown_height
     vy = -math.sqrt(float(v[1]) ** 2 + 2.0 * params.g * (d0y - Y))
-    if plan.aim == "velocity":
+    if plan.torso is not None:  # the torso-pitch landing: the touchdown offset is the plan's
+        x = float(plan.touchdown_offset)
+    elif plan.aim == "velocity":
         x = float(aimed_landing_gap(Y, vx, vy))
     else:
         x = capture_gap(Y, vx, vy, params.g, plan, params.dt)
@@ -334,6 +362,7 @@ class LandingMotion:
     profile: VerticalProfile
     foot_x: float
     plan: LandingPlan
+    paths: object = None  # the torso-pitch landing's biped.engine.torso_landing.TorsoPaths
 
 
 def simulate_landing(params: Parameters, flight: PhaseMotion, plan: LandingPlan = LandingPlan()) -> LandingMotion:
@@ -345,6 +374,23 @@ def simulate_landing(params: Parameters, flight: PhaseMotion, plan: LandingPlan 
     """
     qT, qdT, tT = flight.q[-1], flight.qd[-1], float(flight.t[-1])
     foot_x = float(qT[0])
+    if plan.torso is not None:
+        from .torso_landing import REST_HOLD, simulate_torso_landing
+
+        def times_for(paths):
+            corners = sorted({0.0, paths.vertical.T1, paths.vertical.end, paths.horizontal.T, paths.torso.T,
+                              paths.end + REST_HOLD})
+            pieces = [np.zeros(1)]
+            for a, b in zip(corners[:-1], corners[1:]):
+                n = max(1, int(np.ceil((b - a) / params.dt - 1e-9)))
+                pieces.append(a + (b - a) * np.arange(1, n + 1) / n)
+            return np.concatenate(pieces)
+
+        motion, paths = simulate_torso_landing(params, flight, plan, times_for)
+        q = motion.q.copy()
+        q[:, [0, 3, 6, 9]] += foot_x
+        return LandingMotion(motion=PhaseMotion(motion.t, q, motion.qd, motion.qdd), profile=paths.vertical,
+                             foot_x=foot_x, plan=plan, paths=paths)
     theta, theta_d = qT[[5, 8, 11]], qdT[[5, 8, 11]]
     q0 = body_coordinates(theta, np.zeros(2), params)[0]
     qd0 = body_velocities(theta, theta_d, np.zeros(2), params)[0]

@@ -1,0 +1,229 @@
+"""The torso-pitch landing (this project's extension of the landing, issue 17): the CoM's path and the
+torso's pitch prescribed, the ZMP free within the foot.
+
+The landing of :mod:`biped.engine.landing` keeps eqs. (13)-(14) (ZMP at the foot centre, H_cm = 0), so
+with the CoM's path prescribed nothing is left to hold the torso up: as the legs fold, the torso pitches
+forward onto the thigh (hip flexion past 2.5 rad on the 1 m jumps, docs/safe-jump.md). This landing uses
+the paper's kinematic method with three other prescribed quantities. In coordinates relative to the
+fixed, flat foot (x, y = CoM minus foot centre, m; the foot centre is the ankle), s = time since
+touchdown:
+
+- (a) the CoM's height y(s): the landing's :class:`biped.engine.landing.VerticalProfile` (from the
+  touchdown height and velocity with yddot = -g, R_y = 0 at touchdown, down by ``drop`` to rest);
+- (b) its horizontal offset x(s) (:class:`PolynomialPath`): a degree-6 polynomial from the touchdown
+  offset and velocity with xddot = 0 and x''' = x y''' / y (R = 0 at touchdown and, as it rises, along
+  the line from the foot centre to the CoM, as in the landing with H_cm = 0) to rest over the foot
+  centre (x = xdot = xddot = 0) at ``settle_time``;
+- (c) the torso angle phi3(s) (:class:`PolynomialPath`, quintic): from its touchdown angle and rate, with
+  the angular acceleration that keeps dH_cm/dt = 0 at touchdown (the ground moment starts from zero
+  with the force), to rest at the plan's ``torso`` angle (rad, or ``"hold"``: its touchdown angle) at
+  ``settle_time``.
+
+The joint angles follow kinematically (eqs. 1-9 with the foot fixed): the rates solve
+J(theta) theta_d = (xdot, ydot, phi3dot), J's first two rows the CoM offset's Jacobian in the joint
+angles (the rows of eqs. 17-20 of the reduced flight, ``flight_reduced`` in
+:mod:`biped.model.generated.scalar`, reused: no new derivation), its third (0, 0, 1). They are integrated
+by RK4 (:mod:`biped.engine.rk4`) and after each step projected back onto the prescribed path (Newton on
+phi1, phi2 with phi3 = phi3(s)). The accelerations come from the same rows differentiated once
+(``flight_reduced_acceleration``) with (xddot, yddot, phi3ddot). The ZMP (eq. 14's moment over R_y) and
+H_cm are then **outputs**, not imposed: the landing is valid only where R_y >= 0 and the ZMP stays within
+the foot, |x_zmp| <= l0 / 2 (:func:`check_support`, besides :mod:`biped.analysis.checks`). No capture
+root-finding: x(s) is prescribed and comes to rest by construction; the touchdown offset is a plan
+parameter (``touchdown_offset``) that the flight delivers (:func:`biped.engine.landing.landing_gap`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import SingularSystemError, UnreachableMotionError
+from ..model.generated import batched, scalar
+from ..model.kinematics import body_accelerations, body_coordinates, body_velocities, com_offset
+from ..model.parameters import Parameters
+from ..model.zmp import ground_reaction_force, zmp_x
+from .stance import PhaseMotion, integrate_phase
+
+#: How long the landing holds its rest state after every path has ended, s (samples at rest for the checks).
+REST_HOLD = 0.05
+#: Newton's projection onto the path stops below this residual, m.
+PROJECTION_TOLERANCE = 1e-13
+#: Largest condition number of J (the knee near straight makes it singular).
+MAX_JACOBIAN_CONDITION = 1e8
+
+
+@dataclass(frozen=True)
+class PolynomialPath:
+    """A polynomial on [0, T] (``coefficients`` ascending in s, SI units), constant at its end value after T."""
+
+    coefficients: tuple
+    T: float
+
+    @classmethod
+    def solve(cls, start, end, T: float) -> "PolynomialPath":
+        """The polynomial of lowest degree with the derivatives ``start`` (value, rate, ...) at s = 0 and
+        ``end`` at s = T (s > 0); degree len(start) + len(end) - 1."""
+        if not (math.isfinite(T) and T > 0):
+            raise ValueError(f"landing path duration: {T!r} s must be a positive finite number")
+        n = len(start) + len(end)
+        A = np.zeros((n, n))
+        b = np.array(list(start) + list(end), dtype=float)
+        for i in range(len(start)):  # d^i/ds^i s^k at 0: i! for k = i
+            A[i, i] = math.factorial(i)
+        for i in range(len(end)):  # d^i/ds^i s^k at T: k! / (k - i)! T^(k - i)
+            for k in range(i, n):
+                A[len(start) + i, k] = math.factorial(k) / math.factorial(k - i) * T ** (k - i)
+        return cls(coefficients=tuple(float(c) for c in np.linalg.solve(A, b)), T=float(T))
+
+    def derivative(self, s, order: int = 0):
+        """The value (order 0) or its order-th derivative at s (float or array); constant after T."""
+        P = np.polynomial.polynomial
+        c = np.asarray(self.coefficients)
+        if order:
+            c = P.polyder(c, order)
+        s_arr = np.asarray(s, dtype=float)
+        value = P.polyval(np.minimum(s_arr, self.T), c)
+        if order > 0:
+            value = np.where(s_arr <= self.T, value, 0.0)
+        return float(value) if np.ndim(s) == 0 else value
+
+
+@dataclass(frozen=True)
+class TorsoPaths:
+    """The three prescribed paths of the landing: ``vertical`` (:class:`biped.engine.landing.VerticalProfile`),
+    ``horizontal`` and ``torso`` (:class:`PolynomialPath`)."""
+
+    vertical: object
+    horizontal: PolynomialPath
+    torso: PolynomialPath
+
+    @property
+    def end(self) -> float:
+        """When every path is at rest, s."""
+        return max(self.vertical.end, self.horizontal.T, self.torso.T)
+
+    def targets(self, s, order: int = 0):
+        """(x, y, phi3) or their order-th derivatives at s, (3,) or (3, n)."""
+        return np.array([self.horizontal.derivative(s, order), self.vertical.derivative(s, order),
+                         self.torso.derivative(s, order)])
+
+
+def touchdown_torso_acceleration(theta, theta_d, params: Parameters) -> float:
+    """phi3ddot at touchdown (rad/s^2) that keeps dH_cm/dt = 0 with xddot = 0 and yddot = -g: the
+    flight's acceleration rows (the time derivative of eqs. 17-21, foot at rest) solved at s = 0."""
+    e = scalar.flight_reduced_acceleration(list(map(float, theta)), list(map(float, theta_d)), 0.0, -params.g,
+                                           params.model_constants)
+    return float(np.linalg.solve(np.reshape(e[:9], (3, 3)), e[9:])[2])
+
+
+def jacobian(theta, params: Parameters) -> np.ndarray:
+    """J (3, 3): d(x, y, phi3)/d(phi1, phi2, phi3) with the foot fixed (rows 0-1 of ``flight_reduced``)."""
+    e = scalar.flight_reduced(list(map(float, theta)), 0.0, 0.0, params.model_constants)
+    J = np.reshape(np.asarray(e[:9], dtype=float), (3, 3))
+    J[2] = (0.0, 0.0, 1.0)
+    return J
+
+
+def project(theta, target, params: Parameters, s: float, t_offset: float = 0.0) -> np.ndarray:
+    """theta with phi3 = target[2] and the CoM offset at target[:2] (m): Newton on (phi1, phi2)."""
+    th = np.array(theta, dtype=float)
+    th[2] = target[2]
+    for _ in range(20):
+        miss = com_offset(th, params)[0] - target[:2]
+        if np.max(np.abs(miss)) <= PROJECTION_TOLERANCE:
+            return th
+        J = jacobian(th, params)[:2, :2]
+        th[:2] -= np.linalg.solve(J, miss)
+    if np.max(np.abs(com_offset(th, params)[0] - target[:2])) <= 1e-10:
+        return th
+    raise UnreachableMotionError(f"landing phase: the legs cannot put the CoM at ({target[0]:.4g}, {target[1]:.4g}) m "
+                                 f"from the foot with the torso at {target[2]:.4g} rad (no posture near the last)",
+                                 "landing", t_offset + s)
+
+
+def simulate_torso_landing(params: Parameters, flight: PhaseMotion, plan, times_for) -> tuple:
+    """The torso-pitch landing from the last flight sample (touchdown); returns (PhaseMotion relative to
+    the foot, :class:`TorsoPaths`). ``times_for(paths)`` gives the sample times (s since touchdown).
+
+    Raises :class:`UnreachableMotionError` if the legs cannot follow the paths, R_y < 0 or the ZMP
+    leaves the foot (:func:`check_support`); :class:`SingularSystemError` if J is singular (knee straight).
+    """
+    from .landing import VerticalProfile
+
+    qT, qdT, tT = flight.q[-1], flight.qd[-1], float(flight.t[-1])
+    theta, theta_d = qT[[5, 8, 11]].astype(float), qdT[[5, 8, 11]].astype(float)
+    q0 = body_coordinates(theta, np.zeros(2), params)[0]
+    qd0 = body_velocities(theta, theta_d, np.zeros(2), params)[0]
+    m = np.asarray(params.masses)
+    x0, y0 = float(m @ q0[[0, 3, 6, 9]] / params.total_mass), float(m @ q0[[1, 4, 7, 10]] / params.total_mass)
+    vx0, vy0 = float(m @ qd0[[0, 3, 6, 9]] / params.total_mass), float(m @ qd0[[1, 4, 7, 10]] / params.total_mass)
+    vertical = VerticalProfile.solve(y0, vy0, params.g, plan.drop, plan.rise, plan.rise_time)
+    # x''' (0) = x0 y''' (0) / y0: the force starts along the line from the foot centre to the CoM
+    jerk = x0 * float(vertical.derivative(0.0, 3)) / y0
+    horizontal = PolynomialPath.solve((x0, vx0, 0.0, jerk), (0.0, 0.0, 0.0), plan.settle_time)
+    rest = float(theta[2]) if plan.torso == "hold" else float(plan.torso)
+    torso = PolynomialPath.solve((float(theta[2]), float(theta_d[2]),
+                                  touchdown_torso_acceleration(theta, theta_d, params)), (rest, 0.0, 0.0),
+                                 plan.settle_time)
+    paths = TorsoPaths(vertical, horizontal, torso)
+    times = times_for(paths)
+
+    def rates(s, th):
+        J = jacobian(th, params)
+        try:
+            return np.linalg.solve(J, paths.targets(s, 1))
+        except np.linalg.LinAlgError:
+            raise SingularSystemError("landing", tT + s, math.inf, "reduced") from None
+
+    def projected(s, th):
+        return project(th, paths.targets(s), params, s, tT)
+
+    th = integrate_phase(rates, times, project(theta, paths.targets(0.0), params, 0.0, tT), "landing", projected,
+                         t_offset=tT)
+    # the rates and accelerations at every sample from the paths (J theta_d = path rates, and its derivative)
+    c = params.model_constants
+    targets_d, targets_dd = paths.targets(times, 1), paths.targets(times, 2)
+    A = np.stack(np.broadcast_arrays(*batched.flight_reduced(th.T, 0.0, 0.0, c)[:9]), axis=-1).reshape(-1, 3, 3)
+    A[:, 2] = (0.0, 0.0, 1.0)
+    condition = np.linalg.cond(A, 1)
+    bad = ~(condition < MAX_JACOBIAN_CONDITION)
+    if np.any(bad):
+        k = int(np.argmax(bad))
+        raise SingularSystemError("landing", tT + float(times[k]), float(condition[k]), "reduced")
+    thd = np.linalg.solve(A, targets_d.T[:, :, None])[:, :, 0]
+    e = batched.flight_reduced_acceleration(th.T, thd.T, targets_dd[0], targets_dd[1], c)
+    A2 = np.stack(np.broadcast_arrays(*e[:9]), axis=-1).reshape(-1, 3, 3)
+    b2 = np.stack(np.broadcast_arrays(*e[9:]), axis=-1)
+    A2[:, 2], b2[:, 2] = (0.0, 0.0, 1.0), targets_dd[2]
+    thdd = np.linalg.solve(A2, b2[:, :, None])[:, :, 0]
+    thd[0] = theta_d  # the touchdown sample stays the flight's (equal to the paths' rates to rounding)
+    q = body_coordinates(th, np.zeros(2), params)
+    qd = body_velocities(th, thd, np.zeros(2), params)
+    qdd = body_accelerations(th, thd, thdd, np.zeros(2), params)
+    check_support(q, qdd, params, tT + times)
+    return PhaseMotion(tT + times, q, qd, qdd), paths
+
+
+def check_support(q, qdd, params: Parameters, times) -> None:
+    """Raise :class:`UnreachableMotionError` where R_y < 0 or the ZMP leaves the foot (|x_zmp| > l0/2).
+
+    R_y is allowed 1e-9 m g of rounding below zero; the ZMP is judged where R_y > 1e-6 m g (where it is
+    defined, as :attr:`biped.engine.trajectory.Trajectory.loaded`).
+    """
+    weight = params.total_mass * params.g
+    force = ground_reaction_force(qdd, params)
+    low = force[:, 1] < -1e-9 * weight
+    if np.any(low):
+        k = int(np.argmax(low))
+        raise UnreachableMotionError(f"landing phase: the ground would have to pull (R_y = {force[k, 1]:.4g} N)",
+                                     "landing", float(times[k]))
+    loaded = force[:, 1] > 1e-6 * weight
+    zmp = np.zeros(len(q))
+    zmp[loaded] = zmp_x(q[loaded], qdd[loaded], params)
+    out = np.abs(zmp) > params.l0 / 2
+    if np.any(out):
+        k = int(np.argmax(out))
+        raise UnreachableMotionError(f"landing phase: the ZMP leaves the foot ({zmp[k]:+.4f} m from its centre; "
+                                     f"the foot reaches {params.l0 / 2:g} m)", "landing", float(times[k]))
