@@ -49,6 +49,7 @@ import numpy as np
 
 from ..engine.jump import simulate
 from ..engine.landing import LandingPlan, VerticalProfile, capture_gap
+from ..engine.torso_landing import TorsoPaths, horizontal_path
 from ..errors import JumpError
 from ..model.gap import touchdown_time
 from ..model.parameters import Parameters
@@ -56,11 +57,23 @@ from .batch import simulate_batch
 from .checks import check_jump
 from .limits import JOINTS, CheckLimits
 
-#: The searched variables: rad, rad, rad (hip flexion phi2 - phi3), s, -, -, m, m, m, and the profile.
-VARIABLES = ("phi1", "phi2", "hip", "Ts", "kappa_y", "kappa_x", "touchdown_height", "drop", "rise")
+#: The searched variables of the paper's family (the landing with H_cm = 0): rad, rad, rad (hip flexion
+#: phi2 - phi3), s, -, -, m, m, m, and the profile.
+PAPER_VARIABLES = ("phi1", "phi2", "hip", "Ts", "kappa_y", "kappa_x", "touchdown_height", "drop", "rise")
+#: The extended family's (the torso-pitch landing, :mod:`biped.engine.torso_landing`): the same and the
+#: touchdown offset (m, CoM minus foot), the settle time (s), the torso's rest angle phi3 (rad) and its
+#: time to rest (s).
+VARIABLES = PAPER_VARIABLES + ("touchdown_offset", "settle_time", "torso", "torso_time")
 #: Their search ranges.
 RANGES = {"phi1": (0.6, 1.45), "phi2": (2.2, 3.4), "hip": (0.5, 2.4), "Ts": (0.07, 0.22), "kappa_y": (0.4, 0.95),
-          "kappa_x": (0.8, 1.9), "touchdown_height": (0.45, 0.85), "drop": (0.08, 0.4), "rise": (0.0, 0.3)}
+          "kappa_x": (0.8, 1.9), "touchdown_height": (0.45, 0.85), "drop": (0.08, 0.4), "rise": (0.0, 0.3),
+          "touchdown_offset": (-0.3, 0.0), "settle_time": (0.3, 1.0), "torso": (0.9, 1.7),
+          "torso_time": (0.3, 1.5)}
+#: The screen keeps a torso-pitch landing whose point-mass ZMP (:meth:`TorsoPaths.point_mass_zmp`) stays
+#: within this fraction of the half foot (the links' rotation moves the landing's own ZMP).
+SCREEN_ZMP = 1.0
+#: The families: ``torso`` (default, the extended) and ``paper`` (the landing of eqs. 13-14).
+FAMILIES = {"torso": VARIABLES, "paper": PAPER_VARIABLES}
 PROFILES = ("paper", "zero-force")
 #: The landing's rise time, s (fixed).
 RISE_TIME = 0.8
@@ -91,16 +104,19 @@ class Candidate:
 
     values: tuple
     profile: str
+    family: str = "torso"
 
     def parameters(self, base: Parameters, dt: float) -> Parameters:
-        v = dict(zip(VARIABLES, self.values))
+        v = dict(zip(FAMILIES[self.family], self.values))
         return base.replace(phi1=v["phi1"], phi2=v["phi2"], phi3=v["phi2"] - v["hip"], Ts=v["Ts"],
                             kappa_y=v["kappa_y"], kappa_x=v["kappa_x"], profile=self.profile, dt=dt)
 
     def plan(self, rest_tolerance: float = LandingPlan.rest_tolerance) -> LandingPlan:
-        v = dict(zip(VARIABLES, self.values))
+        v = dict(zip(FAMILIES[self.family], self.values))
+        torso = {} if self.family == "paper" else {"torso": v["torso"], "touchdown_offset": v["touchdown_offset"],
+                                                    "settle_time": v["settle_time"], "torso_time": v["torso_time"]}
         return LandingPlan(touchdown_height=v["touchdown_height"], drop=v["drop"], rise=v["rise"],
-                           rise_time=RISE_TIME, rest_tolerance=rest_tolerance)
+                           rise_time=RISE_TIME, rest_tolerance=rest_tolerance, **torso)
 
 
 @dataclass(frozen=True)
@@ -134,22 +150,40 @@ class Design:
                 "seconds": self.seconds}
 
 
-def sample(n: int, seed: int) -> list[Candidate]:
-    """``n`` candidates drawn uniformly from :data:`RANGES` (seeded), both profiles alternately, with the
-    initial knee flexion phi2 - phi1 inside (0.2, 2.0) rad."""
+def sample(n: int, seed: int, family: str = "torso") -> list[Candidate]:
+    """``n`` candidates drawn uniformly from :data:`RANGES` (seeded) for the ``family``'s variables, both
+    profiles alternately, with the initial knee flexion phi2 - phi1 inside (0.2, 2.0) rad."""
     rng = np.random.default_rng(seed)
     out = []
     while len(out) < n:
-        values = tuple(float(rng.uniform(*RANGES[name])) for name in VARIABLES)
+        values = tuple(float(rng.uniform(*RANGES[name])) for name in FAMILIES[family])
         if 0.2 < values[1] - values[0] < 2.0 and values[7] < values[6] - 0.1:
-            out.append(Candidate(values, PROFILES[len(out) % 2]))
+            out.append(Candidate(values, PROFILES[len(out) % 2], family))
     return out
+
+
+def best_offset(profile: VerticalProfile, vx: float, settle_time: float) -> tuple[float, float]:
+    """The touchdown offset X (m, in :data:`RANGES`) whose torso-pitch landing has the smallest largest
+    point-mass ZMP (:meth:`biped.engine.torso_landing.TorsoPaths.point_mass_zmp`), and that ZMP (m):
+    bounded Brent minimisation (scipy) of max |x_zmp| over 300 samples of the landing."""
+    from scipy.optimize import minimize_scalar
+
+    s = np.linspace(0.0, max(profile.end, settle_time), 300)
+
+    def worst(X):
+        path = horizontal_path(X, vx, profile, settle_time)
+        return float(np.nanmax(np.abs(TorsoPaths(profile, path, path).point_mass_zmp(s))))
+
+    found = minimize_scalar(worst, bounds=RANGES["touchdown_offset"], method="bounded", options={"xatol": 1e-4})
+    return float(found.x), float(found.fun)
 
 
 def screen(candidates: list[Candidate], base: Parameters, limits: CheckLimits, dt: float) -> list[dict]:
     """Closed-form estimates of each candidate (module docstring, stage 1): foot travel ``D`` (m),
     flight time ``Tf`` (s), the landing's peak vertical force in weights ``grf`` (its profile, before
-    the drop is re-solved); NaN where the stance fails or the landing cannot be planned."""
+    the drop is re-solved); NaN where the stance fails or the landing cannot be planned. For the torso
+    family the candidate's touchdown offset is replaced (in ``candidates``) by :func:`best_offset`'s and
+    the candidate dropped (NaN) unless that point-mass ZMP is within :data:`SCREEN_ZMP` of the half foot."""
     v = np.array([c.values for c in candidates])
     hip = v[:, 2]
     batch = simulate_batch(base.replace(dt=dt), phi1=v[:, 0], phi2=v[:, 1], phi3=v[:, 1] - hip, Ts=v[:, 3],
@@ -169,11 +203,17 @@ def screen(candidates: list[Candidate], base: Parameters, limits: CheckLimits, d
             plan = c.plan()
             Tf = touchdown_time(y0, vy, g, Y)
             vy_td = -math.sqrt(vy * vy + 2.0 * g * (y0 - Y))
-            X = capture_gap(Y, vx, vy_td, g, plan, dt)
+            X = capture_gap(Y, vx, vy_td, g, plan, dt) if plan.torso is None else plan.touchdown_offset
             profile = VerticalProfile.solve(Y, vy_td, g, drop, rise, RISE_TIME)
         except (JumpError, ValueError):
             continue
         s = np.linspace(0.0, profile.T1, 200)
+        if plan.torso is not None:  # the torso-pitch landing: the offset of least point-mass ZMP, in the foot
+            X, row["zmp"] = best_offset(profile, vx, plan.settle_time)
+            if not row["zmp"] <= SCREEN_ZMP * base.l0 / 2:
+                continue
+            values = dict(zip(VARIABLES, c.values), touchdown_offset=X)
+            candidates[k] = Candidate(tuple(values[name] for name in VARIABLES), c.profile, c.family)
         row.update({"D": float(x0 + vx * Tf - X), "Tf": float(Tf),
                     "grf": float(np.max(profile.acceleration(s)) / g + 1.0)})
     return rows
@@ -215,15 +255,19 @@ def _score(r, checks, m, D, min_flight, obstacle=0.0, search=True):
 
 def design(D: float, *, obstacle: float = 0.0, limits: CheckLimits = CheckLimits(), base: Parameters | None = None,
            budget: float = 60.0, simulations: int | None = None,
-           samples: int = 600, seed: int = 0, min_flight: float = 0.35, search_dt: float = 2e-3) -> Design:
+           samples: int = 600, seed: int = 0, min_flight: float = 0.35, search_dt: float = 2e-3,
+           family: str = "torso") -> Design:
     """The safe jump of at least ``D`` m with the largest margin (module docstring).
 
     ``budget`` s of wall time for the search (the final check with error control comes after it);
     ``simulations``, if given, replaces it: the search stops after that many whole simulations, so that
     its answer does not depend on the machine's speed (the notebook's runs; the time is then reported);
     ``samples`` candidates screened; ``seed`` of the sample; ``obstacle`` m, a thin wall at D/2 the foot
-    must clear (0: none). Raises ValueError naming a bad argument.
+    must clear (0: none); ``family`` (:data:`FAMILIES`) the landing searched. Raises ValueError naming a
+    bad argument.
     """
+    if family not in FAMILIES:
+        raise ValueError(f"family: unknown family {family!r}; expected one of {', '.join(FAMILIES)}")
     if isinstance(obstacle, bool) or not isinstance(obstacle, (int, float)) or not 0 <= obstacle < math.inf:
         raise ValueError(f"obstacle: {obstacle!r} must be a finite number >= 0, m")
     for name, value, low in (("D", D, 0.0), ("budget", budget, 0.0), ("min_flight", min_flight, -1e-300),
@@ -240,7 +284,7 @@ def design(D: float, *, obstacle: float = 0.0, limits: CheckLimits = CheckLimits
         return simulated >= simulations if simulations is not None else time.perf_counter() - start > budget
 
     base = Parameters() if base is None else base
-    candidates = sample(samples, seed)
+    candidates = sample(samples, seed, family)
     rows = screen(candidates, base, limits, search_dt)
     weight_limit = limits.max_grf
     # the candidates that reach D by the screen, least landing force first
@@ -265,17 +309,18 @@ def design(D: float, *, obstacle: float = 0.0, limits: CheckLimits = CheckLimits
             best = (k, margin, result)
     # stage 3: a (1+1) evolution strategy from the best candidate that reaches D, for the budget left
     rng = np.random.default_rng(seed + 1)
-    width = np.array([RANGES[name][1] - RANGES[name][0] for name in VARIABLES])
+    names = FAMILIES[family]
+    width = np.array([RANGES[name][1] - RANGES[name][0] for name in names])
     incumbent = best if best is not None else best_any
     step = 0.1
     while incumbent is not None and not spent():
         k0, margin0, _ = incumbent
-        values = np.array(candidates[k0].values) + rng.normal(0.0, step, len(VARIABLES)) * width
-        low, high = (np.array([RANGES[name][i] for name in VARIABLES]) for i in (0, 1))
+        values = np.array(candidates[k0].values) + rng.normal(0.0, step, len(names)) * width
+        low, high = (np.array([RANGES[name][i] for name in names]) for i in (0, 1))
         values = np.clip(values, low, high)
         if not (0.2 < values[1] - values[0] < 2.0 and values[7] < values[6] - 0.1):
             continue
-        candidates.append(Candidate(tuple(map(float, values)), candidates[k0].profile))
+        candidates.append(Candidate(tuple(map(float, values)), candidates[k0].profile, family))
         result = evaluate(candidates[-1], base, limits, search_dt)
         simulated += 1
         if result is None:

@@ -88,7 +88,8 @@ class LandingPlan:
     touchdown_offset : m, with ``torso``: the CoM's offset from the foot centre at touchdown (negative:
         the foot lands ahead of the CoM); the flight delivers it (:func:`landing_gap`) in place of the
         capture gap.
-    settle_time : s, with ``torso``: when the CoM's horizontal offset and the torso come to rest.
+    settle_time : s, with ``torso``: when the CoM's horizontal offset comes to rest.
+    torso_time : s, with ``torso``: when the torso comes to rest (None: ``settle_time``).
     """
 
     touchdown_height: float = 0.55
@@ -101,6 +102,7 @@ class LandingPlan:
     torso: object = None
     touchdown_offset: float = -0.1
     settle_time: float = 0.5
+    torso_time: float | None = None
 
     def __post_init__(self):
         for name in ("touchdown_height", "drop", "rise_time", "rest_tolerance", "max_duration"):
@@ -122,13 +124,16 @@ class LandingPlan:
         if isinstance(self.settle_time, bool) or not isinstance(self.settle_time, (int, float)) \
                 or not (math.isfinite(self.settle_time) and self.settle_time > 0):
             raise ValueError(f"landing settle_time: {self.settle_time!r} must be a positive finite number (s)")
+        if self.torso_time is not None and (isinstance(self.torso_time, bool) or not isinstance(
+                self.torso_time, (int, float)) or not (math.isfinite(self.torso_time) and self.torso_time > 0)):
+            raise ValueError(f"landing torso_time: {self.torso_time!r} must be None or a positive finite number (s)")
 
     def as_dict(self) -> dict:
         """The plan as plain values; without ``torso`` the fields of the torso-pitch landing are left
         out (the records of the landing with H_cm = 0 stay as they were)."""
         out = asdict(self)
         if self.torso is None:
-            for name in ("torso", "touchdown_offset", "settle_time"):
+            for name in ("torso", "touchdown_offset", "settle_time", "torso_time"):
                 del out[name]
         return out
 

@@ -17,7 +17,7 @@ touchdown:
 - (c) the torso angle phi3(s) (:class:`PolynomialPath`, quintic): from its touchdown angle and rate, with
   the angular acceleration that keeps dH_cm/dt = 0 at touchdown (the ground moment starts from zero
   with the force), to rest at the plan's ``torso`` angle (rad, or ``"hold"``: its touchdown angle) at
-  ``settle_time``.
+  ``torso_time`` (default ``settle_time``).
 
 The joint angles follow kinematically (eqs. 1-9 with the foot fixed): the rates solve
 J(theta) theta_d = (xdot, ydot, phi3dot), J's first two rows the CoM offset's Jacobian in the joint
@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -77,14 +78,26 @@ class PolynomialPath:
                 A[len(start) + i, k] = math.factorial(k) / math.factorial(k - i) * T ** (k - i)
         return cls(coefficients=tuple(float(c) for c in np.linalg.solve(A, b)), T=float(T))
 
-    def derivative(self, s, order: int = 0):
-        """The value (order 0) or its order-th derivative at s (float or array); constant after T."""
+    @cached_property
+    def _derivatives(self) -> list:
         P = np.polynomial.polynomial
-        c = np.asarray(self.coefficients)
-        if order:
-            c = P.polyder(c, order)
+        out = [np.asarray(self.coefficients, dtype=float)]
+        for _ in range(4):
+            out.append(P.polyder(out[-1]))
+        return [c.tolist() for c in out]
+
+    def derivative(self, s, order: int = 0):
+        """The value (order 0) or its order-th derivative (up to 4) at s (float or array); constant after T."""
+        c = self._derivatives[order]
+        if isinstance(s, float):  # RK4's stages: Horner on floats
+            if order and s > self.T:
+                return 0.0
+            u, value = min(s, self.T), 0.0
+            for a in reversed(c):
+                value = value * u + a
+            return value
         s_arr = np.asarray(s, dtype=float)
-        value = P.polyval(np.minimum(s_arr, self.T), c)
+        value = np.polynomial.polynomial.polyval(np.minimum(s_arr, self.T), np.asarray(c))
         if order > 0:
             value = np.where(s_arr <= self.T, value, 0.0)
         return float(value) if np.ndim(s) == 0 else value
@@ -106,8 +119,28 @@ class TorsoPaths:
 
     def targets(self, s, order: int = 0):
         """(x, y, phi3) or their order-th derivatives at s, (3,) or (3, n)."""
-        return np.array([self.horizontal.derivative(s, order), self.vertical.derivative(s, order),
-                         self.torso.derivative(s, order)])
+        vertical = (self.vertical.acceleration(s) if order == 2 else self.vertical.derivative(s, order)) \
+            if isinstance(s, float) else self.vertical.derivative(s, order)
+        return np.array([self.horizontal.derivative(s, order), vertical, self.torso.derivative(s, order)])
+
+    def point_mass_zmp(self, s) -> np.ndarray:
+        """The ZMP of the CoM's paths alone, x - xddot y / (yddot + g) (m; eq. 14 without the links'
+        rotation, dH_cm/dt = 0), at s (n,) where R_y > 0, NaN elsewhere: a closed-form screen of the
+        landing (:mod:`biped.analysis.design`); the landing's own ZMP adds -dH_cm/dt / R_y."""
+        s = np.asarray(s, dtype=float)
+        x, xdd = self.horizontal.derivative(s), self.horizontal.derivative(s, 2)
+        y, ydd = self.vertical.derivative(s), self.vertical.derivative(s, 2)
+        load = ydd + self.vertical.g
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.where(load > 1e-6 * self.vertical.g, x - xdd * y / load, np.nan)
+
+
+def horizontal_path(x0: float, vx0: float, vertical, settle_time: float) -> PolynomialPath:
+    """x(s) from the touchdown offset x0 (m) and velocity vx0 (m/s) to rest at 0 at ``settle_time`` (s)
+    (module docstring, (b)): the third derivative x0 y'''(0) / y0 at touchdown, the force rising along
+    the line from the foot centre to the CoM."""
+    jerk = x0 * float(vertical.derivative(0.0, 3)) / float(vertical.derivative(0.0))
+    return PolynomialPath.solve((x0, vx0, 0.0, jerk), (0.0, 0.0, 0.0), settle_time)
 
 
 def touchdown_torso_acceleration(theta, theta_d, params: Parameters) -> float:
@@ -160,13 +193,11 @@ def simulate_torso_landing(params: Parameters, flight: PhaseMotion, plan, times_
     x0, y0 = float(m @ q0[[0, 3, 6, 9]] / params.total_mass), float(m @ q0[[1, 4, 7, 10]] / params.total_mass)
     vx0, vy0 = float(m @ qd0[[0, 3, 6, 9]] / params.total_mass), float(m @ qd0[[1, 4, 7, 10]] / params.total_mass)
     vertical = VerticalProfile.solve(y0, vy0, params.g, plan.drop, plan.rise, plan.rise_time)
-    # x''' (0) = x0 y''' (0) / y0: the force starts along the line from the foot centre to the CoM
-    jerk = x0 * float(vertical.derivative(0.0, 3)) / y0
-    horizontal = PolynomialPath.solve((x0, vx0, 0.0, jerk), (0.0, 0.0, 0.0), plan.settle_time)
+    horizontal = horizontal_path(x0, vx0, vertical, plan.settle_time)
     rest = float(theta[2]) if plan.torso == "hold" else float(plan.torso)
     torso = PolynomialPath.solve((float(theta[2]), float(theta_d[2]),
                                   touchdown_torso_acceleration(theta, theta_d, params)), (rest, 0.0, 0.0),
-                                 plan.settle_time)
+                                 plan.settle_time if plan.torso_time is None else plan.torso_time)
     paths = TorsoPaths(vertical, horizontal, torso)
     times = times_for(paths)
 
