@@ -28,10 +28,26 @@ def test_margins_are_zero_on_a_limit_and_name_every_limit():
 
 def test_screen_predicts_the_simulated_touchdown():
     # the closed-form screen (ballistic CoM, capture gap) against the whole landing-aware jump
-    c = designer.Candidate((math.pi / 3 - 0.1, math.pi, math.pi, 0.203, 0.5, 1.5, 0.55, 0.25, 0.0), "paper")  # config1_landing
+    c = designer.Candidate((math.pi / 3 - 0.1, math.pi, math.pi, 0.203, 0.5, 1.5, 0.55, 0.25, 0.0), "paper", "paper")  # config1_landing
     base = Parameters()
     row = designer.screen([c], base, H1, base.dt)[0]
     r = simulate(c.parameters(base, base.dt), landing=c.plan(1e-4), error_control=False)
+    assert row["Tf"] == pytest.approx(r.flight_time, abs=2e-3)
+    assert row["D"] == pytest.approx(r.foot_horizontal_distance, abs=0.02)
+
+
+def test_screen_of_the_torso_family_predicts_the_touchdown_and_keeps_the_zmp_in_the_foot():
+    # the safe 0.5 m jump's takeoff (docs/safe-jump.md) with a torso-pitch landing: the screen replaces the
+    # touchdown offset by the one of least point-mass ZMP; the simulated landing then lands there
+    values = (0.7711876399902858, 2.301121373193855, 2.301121373193855 - 1.2453043861993367, 0.11068972119742909,
+              0.7732427468987686, 1.293482691794272, 0.85, 0.25, 0.0, -0.2, 0.5, 1.0, 0.6)
+    candidates = [designer.Candidate(values, "zero-force", "torso")]
+    base = Parameters()
+    row = designer.screen(candidates, base, H1, 2e-3)[0]
+    c = candidates[0]
+    assert c.values[9] != -0.2 and row["zmp"] <= base.l0 / 2
+    r = simulate(c.parameters(base, 2e-3), landing=c.plan(1e-4), error_control=False)
+    assert r.com[r.touchdown_index, 0] - r.foot[r.touchdown_index, 0] == pytest.approx(c.values[9], abs=1e-8)
     assert row["Tf"] == pytest.approx(r.flight_time, abs=2e-3)
     assert row["D"] == pytest.approx(r.foot_horizontal_distance, abs=0.02)
 
@@ -47,7 +63,8 @@ def test_a_failed_design_names_the_limit_that_binds():
 
 @pytest.mark.parametrize("kwargs, name", [({"D": 0.0}, "D"), ({"D": 1.0, "budget": -1.0}, "budget"),
                                           ({"D": 1.0, "obstacle": -0.1}, "obstacle"),
-                                          ({"D": 1.0, "samples": 0}, "samples")])
+                                          ({"D": 1.0, "samples": 0}, "samples"),
+                                          ({"D": 1.0, "family": "other"}, "family")])
 def test_bad_arguments(kwargs, name):
     D = kwargs.pop("D")
     with pytest.raises(ValueError, match=f"^{name}: "):

@@ -391,7 +391,7 @@ def simulate_landing(params: Parameters, flight: PhaseMotion, plan: LandingPlan 
                 pieces.append(a + (b - a) * np.arange(1, n + 1) / n)
             return np.concatenate(pieces)
 
-        motion, paths = simulate_torso_landing(params, flight, plan, times_for)
+        motion, paths = simulate_torso_landing(params, flight, plan, times_for, VerticalProfile.solve)
         q = motion.q.copy()
         q[:, [0, 3, 6, 9]] += foot_x
         return LandingMotion(motion=PhaseMotion(motion.t, q, motion.qd, motion.qdd), profile=paths.vertical,

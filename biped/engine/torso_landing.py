@@ -176,15 +176,15 @@ def project(theta, target, params: Parameters, s: float, t_offset: float = 0.0) 
                                  "landing", t_offset + s)
 
 
-def simulate_torso_landing(params: Parameters, flight: PhaseMotion, plan, times_for) -> tuple:
+def simulate_torso_landing(params: Parameters, flight: PhaseMotion, plan, times_for, vertical_profile) -> tuple:
     """The torso-pitch landing from the last flight sample (touchdown); returns (PhaseMotion relative to
-    the foot, :class:`TorsoPaths`). ``times_for(paths)`` gives the sample times (s since touchdown).
+    the foot, :class:`TorsoPaths`). ``times_for(paths)`` gives the sample times (s since touchdown),
+    ``vertical_profile`` is :meth:`biped.engine.landing.VerticalProfile.solve` (passed in: that module
+    calls this one).
 
     Raises :class:`UnreachableMotionError` if the legs cannot follow the paths, R_y < 0 or the ZMP
     leaves the foot (:func:`check_support`); :class:`SingularSystemError` if J is singular (knee straight).
     """
-    from .landing import VerticalProfile
-
     qT, qdT, tT = flight.q[-1], flight.qd[-1], float(flight.t[-1])
     theta, theta_d = qT[[5, 8, 11]].astype(float), qdT[[5, 8, 11]].astype(float)
     q0 = body_coordinates(theta, np.zeros(2), params)[0]
@@ -192,7 +192,7 @@ def simulate_torso_landing(params: Parameters, flight: PhaseMotion, plan, times_
     m = np.asarray(params.masses)
     x0, y0 = float(m @ q0[[0, 3, 6, 9]] / params.total_mass), float(m @ q0[[1, 4, 7, 10]] / params.total_mass)
     vx0, vy0 = float(m @ qd0[[0, 3, 6, 9]] / params.total_mass), float(m @ qd0[[1, 4, 7, 10]] / params.total_mass)
-    vertical = VerticalProfile.solve(y0, vy0, params.g, plan.drop, plan.rise, plan.rise_time)
+    vertical = vertical_profile(y0, vy0, params.g, plan.drop, plan.rise, plan.rise_time)
     horizontal = horizontal_path(x0, vx0, vertical, plan.settle_time)
     rest = float(theta[2]) if plan.torso == "hold" else float(plan.torso)
     torso = PolynomialPath.solve((float(theta[2]), float(theta_d[2]),
