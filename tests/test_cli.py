@@ -91,7 +91,7 @@ def test_design_answers_and_says_when_none_is_safe(tmp_path, capsys):
     code = main(["design", "--distance", "1.0", "--budget", "2", "--samples", "60", "--cache", str(tmp_path)])
     out = capsys.readouterr().out
     assert (code == 0) == out.startswith("SAFE: ") and (code == 3) == out.startswith("NOT SAFE: ")
-    assert list(tmp_path.glob("design_D1_H0_h1_s0.json"))  # kept by its inputs
+    assert list(tmp_path.glob("design_D1_H0_h1_s0_torso.json"))  # kept by its inputs
     assert main(["design", "--distance", "1.0", "--budget", "2", "--samples", "60", "--cache", str(tmp_path)]) == code
     assert capsys.readouterr().out == out  # the stored answer
 

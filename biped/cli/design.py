@@ -25,6 +25,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--budget", default="60", help="seconds of search (default 60)")
     parser.add_argument("--samples", type=count, default=2000, help="candidates screened (default 2000)")
     parser.add_argument("--seed", type=count, default=0, help="seed of the candidates (default 0)")
+    parser.add_argument("--family", default="torso", choices=("torso", "paper"),
+                        help="the landing searched: torso (the torso-pitch landing, default) or paper "
+                             "(ZMP at the foot centre, H_cm = 0)")
     parser.add_argument("--cache", default=str(DEFAULT_CACHE),
                         help=f"folder of the stored answers (default {DEFAULT_CACHE}; '' for none)")
 
@@ -44,10 +47,12 @@ def run_design(args) -> int:
     for name, value, ok in (("distance", D, D > 0), ("obstacle", H, H >= 0), ("budget", budget, budget > 0)):
         if not ok:
             raise UsageError(f"--{name}: {value!r} must be {'>= 0' if name == 'obstacle' else 'positive'}")
-    key = {"D": D, "H": H, "limits": limits.as_dict(), "budget": budget, "samples": args.samples, "seed": args.seed}
-    row = cached(args.cache, f"design_D{D:g}_H{H:g}_{args.limits}_s{args.seed}", key,
+    key = {"D": D, "H": H, "limits": limits.as_dict(), "budget": budget, "samples": args.samples, "seed": args.seed,
+           "family": args.family}
+    row = cached(args.cache, f"design_D{D:g}_H{H:g}_{args.limits}_s{args.seed}_{args.family}", key,
                  lambda: designer.design(D, obstacle=H, limits=limits, budget=budget, samples=args.samples,
-                                         seed=args.seed).row(), modules=["biped.analysis.design"])
+                                         seed=args.seed, family=args.family).row(),
+                 modules=["biped.analysis.design", "biped.engine.torso_landing"])
     print(format_design(row))
     return 0 if row["feasible"] else 3
 
