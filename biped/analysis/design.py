@@ -12,16 +12,25 @@ Given a foot travel ``D`` (m, foot to foot) and a limit preset (:mod:`biped.anal
   and the room to each end of the knee and hip ranges over the range's width (:func:`margins`).
   A margin of 0.1 means that no quantity comes closer than 10 % of its limit.
 
-The variables (:data:`VARIABLES`): the initial posture (phi1, phi2 and the hip flexion phi2 - phi3),
-Ts, the stance profile (``paper`` or ``zero-force``, eq. 12), kappa_y, kappa_x, and the landing plan
-(touchdown height, drop, rise; its rise time fixed at :data:`RISE_TIME`).
+The variables: the initial posture (phi1, phi2 and the hip flexion phi2 - phi3), Ts, the stance profile
+(``paper`` or ``zero-force``, eq. 12), kappa_y, kappa_x, and the landing plan (touchdown height, drop,
+rise; its rise time fixed at :data:`RISE_TIME`). Two families (``family``, :data:`FAMILIES`):
+
+- ``torso`` (the default; :data:`VARIABLES`), the extension: the torso-pitch landing of
+  :mod:`biped.engine.torso_landing` (CoM path and torso pitch prescribed, the ZMP free within the foot),
+  with its touchdown offset, settle time, torso rest angle and torso time. The screen sets the touchdown
+  offset to the one whose point-mass ZMP is least (:func:`best_offset`) and drops the candidates whose
+  point-mass ZMP leaves the foot; the evolution strategy then varies the offset with the rest;
+- ``paper`` (:data:`PAPER_VARIABLES`): the landing with the ZMP at the foot centre and H_cm = 0 of
+  :mod:`biped.engine.landing`, its touchdown at the capture gap.
 
 **The search.** Three stages within a time budget (default 60 s):
 
 1. a seeded sample of ``samples`` candidates is screened in closed form: the takeoff state from the
    compiled kernel (:func:`biped.analysis.batch.simulate_batch`, the stance is the same with any
    flight), then the touchdown (ballistic CoM, eqs. 15-16, down to the touchdown height), the capture
-   gap (:func:`biped.engine.landing.capture_gap`), the foot travel D = x_cm(Tf) - X and the landing's
+   gap (:func:`biped.engine.landing.capture_gap`; the torso family: :func:`best_offset`), the foot
+   travel D = x_cm(Tf) - X and the landing's
    vertical force from its profile (:class:`biped.engine.landing.VerticalProfile`, R_y = m (yddot + g));
 2. the screened candidates that reach D are simulated whole (the landing-aware flight and the landing
    phase, :func:`biped.engine.jump.simulate`, at ``search_dt``, without error control), best screened

@@ -6,12 +6,14 @@ with feed-forward plus joint PD tracking (:data:`biped.mujoco.replay.TRACKING`),
 1. **at the plan's takeoff time** it reads MuJoCo's state (body coordinates and rates, MODEL.md's order)
    and re-plans the flight from it: the landing-aware gap polynomials of the measured takeoff state
    (:func:`biped.engine.landing.landing_gap`: where the foot lands, the capture gap of the measured CoM
-   velocity), the flight integrated from the measured angles (:func:`biped.engine.flight.simulate_flight`);
+   velocity, or with a torso-pitch plan, ``LandingPlan(torso=...)``, the plan's touchdown offset), the flight integrated from the measured angles (:func:`biped.engine.flight.simulate_flight`);
 2. **at the measured touchdown** (the foot touching the floor again after it lifted, early or late against
    the plan when the landing floor is higher or lower: ``floor_shift`` as in
    :func:`biped.mujoco.replay.replay`) it re-solves the landing from the measured angles and
    rates with the foot taken at rest where it touched (:func:`biped.engine.landing.simulate_landing`,
-   which re-solves its drop by Brent's method so that the CoM comes to rest over the foot);
+   which re-solves its drop by Brent's method so that the CoM comes to rest over the foot; a torso-pitch
+   plan instead prescribes the CoM's and torso's paths from the measured state to rest, with no
+   root-finding, and fails only if its ZMP would leave the foot, :mod:`biped.engine.torso_landing`);
 3. then holds the landing's final posture, as :func:`biped.mujoco.replay.landing` does.
 
 Feed-forward torques come from inverse dynamics of the re-planned motion
