@@ -1,4 +1,6 @@
 # the designer's jump for a 1.0 m foot travel under the h1 preset, replayed in MuJoCo, 20 campaign trials
 distance: 1.0
+seed: 1
+samples: 3000
 limits: h1
-simulations: 70  # about what 60 s allows on the 2-core machine; a count keeps the answer machine-independent
+simulations: 250  # a longer search than the 60 s target (about 135 s here): 70 simulations find margin -0.34 where 250 find -0.23
