@@ -30,6 +30,11 @@ H_cm are then **outputs**, not imposed: the landing is valid only where R_y >= 0
 the foot, |x_zmp| <= l0 / 2 (:func:`check_support`, besides :mod:`biped.analysis.checks`). No capture
 root-finding: x(s) is prescribed and comes to rest by construction; the touchdown offset is a plan
 parameter (``touchdown_offset``) that the flight delivers (:func:`biped.engine.landing.landing_gap`).
+
+Measured on the safe 0.546 m jump of the designer (docs/safe-jump.md, run ``safe_jump_far``, dt = 1 ms,
+error estimate 7.4e-9): the torso from 0.76 rad at touchdown to 1.54 rad, |x_zmp| up to 0.092 m,
+|H_cm| up to 1.8 kg m^2/s, the CoM at rest 1e-14 m from the foot centre; tests/test_torso_landing.py
+holds the paths to 1e-12 m and the ZMP to the inverse dynamics' centre of pressure to 1e-9 m.
 """
 
 from __future__ import annotations
