@@ -66,8 +66,11 @@ def format_design(row: dict) -> str:
         p = row["parameters"]
         lines.append("parameters: " + ", ".join(f"{k}={p[k]:.4g}" if isinstance(p[k], float) else f"{k}={p[k]}"
                                                 for k in ("phi1", "phi2", "phi3", "Ts", "profile", "kappa_y", "kappa_x")))
-        lines.append("landing: " + ", ".join(f"{k}={row['plan'][k]:.4g}"
-                                             for k in ("touchdown_height", "drop", "rise", "rise_time")))
+        names = ("touchdown_height", "drop", "rise", "rise_time", "torso", "touchdown_offset", "settle_time",
+                 "torso_time")  # the last four: the torso-pitch landing's (absent from the other's plan)
+        plan = row["plan"]
+        lines.append("landing: " + ", ".join(f"{k}={plan[k]:.4g}" if isinstance(plan[k], float) else f"{k}={plan[k]}"
+                                             for k in names if plan.get(k) is not None))
         lines.append(f"travel {row['travel']:.3f} m, flight {row['flight_time']:.3f} s, margin {row['margin']:.3f} "
                      f"(binds: {row['binding']})")
         worst = sorted(row["margins"].items(), key=lambda kv: kv[1])[:4]
