@@ -127,21 +127,49 @@ def test_bad_input_names_the_parameter():
         op.Problem(nodes=(1, 5, 5))
     with pytest.raises(ValueError, match="durations"):
         op.Problem(durations=((0.2, 0.1), (0.1, 1), (0.1, 1)))
-    with pytest.raises(ValueError, match="landing_force"):
-        op.JumpLimits(landing_force=-1.0)
-    with pytest.raises(TypeError, match="checks"):
-        op.JumpLimits(checks={"mu": 1.0})
+    with pytest.raises(TypeError, match="limits"):
+        op.Problem(limits={"mu": 1.0})
+    with pytest.raises(ValueError, match="fraction"):
+        op.Margins(fraction=-0.1)
+    with pytest.raises(ValueError, match="grading"):
+        op.Problem(grading=(1.0, 0.0, 1.0))
+    with pytest.raises(ValueError, match="check_points"):
+        op.Problem(check_points=(0.5,))
 
 
 def test_h1_limits_are_the_h1_preset():
-    """One definition: the collocation's limits are biped.analysis.limits' h1 preset and its landing force."""
+    """One definition: the collocation's limits are biped.analysis.limits' h1 preset, its landing force
+    the preset's max_grf over grf_window (no second copy)."""
     from biped.analysis.limits import preset
 
-    lim = op.H1.checks
-    assert lim == preset("h1")
+    lim = op.H1
+    assert lim == preset("h1") and op.Problem().limits == lim
     assert (lim.knee_min, lim.knee_max, lim.hip_max) == (0.0, 2.05, 2.5)
     assert lim.hip_min == CheckLimits().hip_min and lim.knee_torque == 600.0 and lim.hip_power == 2300.0
-    assert (op.H1.landing_force, op.H1.landing_window) == (3.5, 0.005)
+    assert (lim.max_grf, lim.grf_window) == (3.5, 0.005)
+    assert not hasattr(op, "JumpLimits")
+
+
+def test_mesh_widths_are_graded_and_sum_to_one():
+    problem = op.Problem(nodes=(10, 5, 8), grading=(0.25, 1.0, 4.0))
+    w = [problem.widths(p) for p in range(3)]
+    assert all(abs(x.sum() - 1.0) < 1e-12 and np.all(x > 0) for x in w)
+    assert w[0][-1] / w[0][0] == pytest.approx(0.25) and np.allclose(w[1], 0.2)
+    assert w[2][-1] / w[2][0] == pytest.approx(4.0) and np.all(np.diff(w[2]) > 0)
+
+
+def test_flat_foot_flight_holds_the_foot_and_obeys_lagrange():
+    """Flight with the foot held flat: phi0'' = 0, and the ankle torque it returns, put into the free
+    six-coordinate dynamics with the same knee and hip torques, gives back the same accelerations."""
+    for s, v, _ in zip(*random_states(10, 4)):
+        v[2] = 0.0
+        torque = np.array([3.0, -40.0, 25.0])
+        a, tau1 = op.flat_foot_flight(s, v, torque, PARAMS)
+        assert a[2] == 0.0
+        free, _ = op.accelerations(s, v, [tau1, torque[1], torque[2]], PARAMS, support=False, foot_flat=False)
+        assert np.allclose(free, a, atol=1e-9)
+        other, _ = op.accelerations(s, v, torque, PARAMS, support=False, foot_flat=False)
+        assert not np.allclose(other, a)  # the given ankle torque is not the one that holds the foot
 
 
 def _rest_guess():

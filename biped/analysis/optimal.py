@@ -53,7 +53,7 @@ from __future__ import annotations
 import math
 import time
 import types
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
 
@@ -80,44 +80,43 @@ class NotConvergedError(RuntimeError):
 
 
 # -- limits: issue 17's h1 preset ---------------------------------------------------------------------
-@dataclass(frozen=True)
-class JumpLimits:
-    """The limits a jump must keep (the checks' :class:`CheckLimits` and the landing force).
-
-    checks : CheckLimits (mu, joint ranges in rad, torques N m, speeds rad/s, powers W, max_grf in m g).
-    landing_force : the largest vertical ground force in the landing, in weights m g, averaged over
-        ``landing_window`` s.
-    """
-
-    checks: CheckLimits = field(default_factory=CheckLimits)
-    landing_force: float = 10.0
-    landing_window: float = 0.005
-
-    def __post_init__(self):
-        if not isinstance(self.checks, CheckLimits):
-            raise TypeError(f"checks: {self.checks!r} is not a CheckLimits")
-        for name in ("landing_force", "landing_window"):
-            value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-                raise ValueError(f"{name}: {value!r} must be a positive finite number")
-
-    def as_dict(self) -> dict:
-        return {"checks": asdict(self.checks), "landing_force": self.landing_force,
-                "landing_window": self.landing_window}
-
-
 #: The h1 preset of :mod:`biped.analysis.limits` (torques 80/600/400 N m, speeds 9/14/23 rad/s, powers
-#: 180/2100/2300 W, knee flexion 0..2.05 rad, hip flexion at most 2.5 rad), with its landing force: at most
-#: ``max_grf`` (3.5 m g) over ``grf_window`` (5 ms). One definition: the preset's.
-H1 = JumpLimits(checks=preset("h1"), landing_force=preset("h1").max_grf, landing_window=preset("h1").grf_window)
+#: 180/2100/2300 W, knee flexion 0..2.05 rad, hip flexion -pi/6..2.5 rad, the vertical ground force at
+#: most ``max_grf`` = 3.5 m g over ``grf_window`` = 5 ms). One definition: the preset's.
+H1 = preset("h1")
 
 
 #: Wide limits for a first stage (:func:`solve_staged`): the robot's geometry only (no actuator limit
 #: to speak of, joints anywhere short of folding through themselves, forces to 20 m g).
-WIDE = JumpLimits(checks=CheckLimits(knee_min=-3.0, knee_max=3.2, hip_min=-3.0, hip_max=4.0, max_grf=20.0,
-                                     **{f"{j}_{k}": v for j in JOINTS for k, v in
-                                        (("torque", 1e4), ("speed", 100.0), ("power", 1e6))}),
-                  landing_force=20.0)
+WIDE = CheckLimits(knee_min=-3.0, knee_max=3.2, hip_min=-3.0, hip_max=4.0, max_grf=20.0,
+                   **{f"{j}_{k}": v for j in JOINTS for k, v in
+                      (("torque", 1e4), ("speed", 100.0), ("power", 1e6))})
+
+
+@dataclass(frozen=True)
+class Margins:
+    """Design margins the collocation keeps inside the checks' limits, so that the limits hold between
+    the collocation points too (the checks themselves are never loosened).
+
+    fraction : torques, speeds, powers and the vertical ground force are bounded at (1 - fraction) of
+        their limits.
+    length : m, the ZMP is kept ``length`` inside the foot's ends, and the knee, hip and head at least
+        ``length`` above the ground (the foot's points are on it in support and at touchdown).
+    angle : rad, the knee and hip flexion are kept ``angle`` inside their ranges.
+    """
+
+    fraction: float = 0.02
+    length: float = 0.002
+    angle: float = 0.01
+
+    def __post_init__(self):
+        for name in ("fraction", "length", "angle"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and 0 <= value < 0.5):
+                raise ValueError(f"{name}: {value!r} must be a number in [0, 0.5)")
+
+    def as_dict(self) -> dict:
+        return asdict(self)
 
 
 # -- the equations of motion, from the derivation --------------------------------------------------
@@ -142,12 +141,17 @@ def generalised_force(torque, force):
     return [rx, ry, mz - t1, t1 - t2, t2 - t3, t3]
 
 
-def accelerations(s, s_d, torque, params: Parameters, support: bool):
+def accelerations(s, s_d, torque, params: Parameters, support: bool, foot_flat: bool = True):
     """s_dd (6,) and the ground's (R_x, R_y, M_z) for given torques (forward dynamics, NumPy).
 
-    Flight: M s_dd = Q(tau, 0) + b over all six coordinates. Support (foot fixed): the foot's
-    accelerations are zero, rows 3-5 give the joint angles' and rows 0-2 the ground's force and moment.
+    Support (foot fixed): the foot's accelerations are zero, rows 3-5 give the joint angles' and rows
+    0-2 the ground's force and moment. Flight with ``foot_flat`` (the collocation's flight, eq. 3): the
+    foot held flat, phi0'' = 0, and the ankle torque is not the given one but what the foot's equation
+    needs (:func:`flat_foot_flight`); without it, M s_dd = Q(tau, 0) + b over all six coordinates
+    (the light foot then turns fast under any ankle-torque error: a stiff mode).
     """
+    if not support and foot_flat:
+        return flat_foot_flight(s, s_d, torque, params)[0], np.zeros(3)
     M, b = mass_matrix_and_bias(s, s_d, params)
     if not support:
         return np.linalg.solve(M, np.array(generalised_force(torque, (0.0, 0.0, 0.0))) + b), np.zeros(3)
@@ -158,6 +162,21 @@ def accelerations(s, s_d, torque, params: Parameters, support: bool):
     return a, np.array([rest[0], rest[1], rest[2] + torque[0]])
 
 
+def flat_foot_flight(s, s_d, torque, params: Parameters):
+    """Flight with the foot held flat (phi0'' = 0, R = M_z = 0): the five free accelerations
+    (x0, y0, phi1, phi2, phi3) and the ankle torque tau1 (N m) that holds the foot, from Lagrange's six
+    equations M s_dd = Q + b with the knee and hip torques given (``torque[0]`` is not used).
+    Returns s_dd (6,, phi0'' = 0) and tau1."""
+    M, b = mass_matrix_and_bias(s, s_d, params)
+    rhs = np.array(generalised_force((0.0, torque[1], torque[2]), (0.0, 0.0, 0.0))) + b
+    free = [0, 1, 3, 4, 5]
+    A = np.column_stack([M[:, free], -np.array([0.0, 0.0, -1.0, 1.0, 0.0, 0.0])])  # Q's dependence on tau1
+    z = np.linalg.solve(A, rhs)
+    a = np.zeros(6)
+    a[free] = z[:5]
+    return a, float(z[5])
+
+
 # -- problem, guess, solution ------------------------------------------------------------------------
 @dataclass(frozen=True)
 class Problem:
@@ -166,18 +185,28 @@ class Problem:
     objective : "travel" (the farthest jump) or "effort" (the least effort for ``travel`` m).
     travel : m, the landing distance of the "effort" problem (None for "travel").
     nodes : intervals per phase (stance, flight, landing).
-    limits : JumpLimits.
+    grading : per phase, the last interval's length over the first's (geometric in between): below 1
+        the mesh is finer at the phase's end (the stance's takeoff), above 1 at its start (the
+        landing's touchdown), where the forces change fastest.
+    limits : CheckLimits (the checks' thresholds; ``max_grf`` bounds R_y in the stance and landing).
+    margins : Margins kept inside ``limits`` at the collocation points.
+    check_points : fractions of each interval, besides the node and the midpoint, where the checks'
+        quantities (the torques and ground force by inverse dynamics of the interpolated motion, as the
+        checks compute them) are held within the limits too.
     durations : ((min, max) s) per phase.
     tol : IPOPT's tolerance; max_iter its iteration limit.
     """
 
     objective: str = "travel"
     travel: float | None = None
-    nodes: tuple = (12, 12, 15)
-    limits: JumpLimits = H1
-    durations: tuple = ((0.1, 0.5), (0.1, 1.0), (0.3, 2.0))
+    nodes: tuple = (16, 12, 18)
+    grading: tuple = (0.4, 1.0, 4.0)
+    limits: CheckLimits = H1
+    margins: Margins = field(default_factory=Margins)
+    check_points: tuple = (0.25, 0.75)
+    durations: tuple = ((0.1, 0.5), (0.1, 1.0), (0.3, 1.5))
     tol: float = 1e-6
-    max_iter: int = 1000
+    max_iter: int = 1500
 
     def __post_init__(self):
         if self.objective not in ("travel", "effort"):
@@ -186,14 +215,29 @@ class Problem:
             raise ValueError(f"travel: {self.travel!r} must be a positive distance (m) for objective 'effort'")
         if len(self.nodes) != 3 or any(not isinstance(n, int) or n < 2 for n in self.nodes):
             raise ValueError(f"nodes: {self.nodes!r} must be three integers >= 2")
+        if len(self.grading) != 3 or any(not (isinstance(g, (int, float)) and 0.05 <= g <= 20) for g in self.grading):
+            raise ValueError(f"grading: {self.grading!r} must be three ratios in [0.05, 20]")
+        if not isinstance(self.limits, CheckLimits):
+            raise TypeError(f"limits: {self.limits!r} is not a CheckLimits")
+        if not isinstance(self.margins, Margins):
+            raise TypeError(f"margins: {self.margins!r} is not a Margins")
+        if any(not (0 < x < 1) or x == 0.5 for x in self.check_points):
+            raise ValueError(f"check_points: {self.check_points!r} must be fractions in (0, 1) other than 0.5")
         if len(self.durations) != 3 or any(not (0 < lo < hi) for lo, hi in self.durations):
             raise ValueError(f"durations: {self.durations!r} must be three (min, max) with 0 < min < max")
         if not self.tol > 0 or not (isinstance(self.max_iter, int) and self.max_iter > 0):
             raise ValueError("tol and max_iter must be positive")
 
+    def widths(self, phase: int) -> np.ndarray:
+        """The intervals' lengths of phase ``phase`` as fractions of its duration (they sum to 1)."""
+        n = self.nodes[phase]
+        w = self.grading[phase] ** (np.arange(n) / max(n - 1, 1))
+        return w / w.sum()
+
     def as_dict(self) -> dict:
         return {"objective": self.objective, "travel": self.travel, "nodes": list(self.nodes),
-                "limits": self.limits.as_dict(), "durations": [list(d) for d in self.durations],
+                "grading": list(self.grading), "limits": self.limits.as_dict(), "margins": self.margins.as_dict(),
+                "check_points": list(self.check_points), "durations": [list(d) for d in self.durations],
                 "tol": self.tol, "max_iter": self.max_iter}
 
 
@@ -349,6 +393,11 @@ def _velocity_weights(x, a0, am, a1):
     return c0 * x + c1 * x ** 2 / 2 + c2 * x ** 3 / 3
 
 
+def _quadratic(x, a0, am, a1):
+    """The quadratic through a0, am, a1 at 0, 1/2, 1, at x."""
+    return a0 * (2 * x - 1) * (x - 1) + am * 4 * x * (1 - x) + a1 * x * (2 * x - 1)
+
+
 def _position_weights(x, a0, am, a1):
     """(s(x h) - s0 - x h v0) / h^2 for the same acceleration: at x = 1, (a0 + 2 am) / 6 (Simpson's)."""
     c0, c1, c2 = a0, -3 * a0 + 4 * am - a1, 2 * a0 - 4 * am + 2 * a1
@@ -368,11 +417,15 @@ def solve(params: Parameters, problem: Problem, guess: Guess, *, verbose: bool =
         raise TypeError(f"problem: {problem!r} is not a Problem")
     if not isinstance(guess, Guess):
         raise TypeError(f"guess: {guess!r} is not a Guess")
-    lim = problem.limits.checks
+    lim, margin = problem.limits, problem.margins
+    keep = 1.0 - margin.fraction
     weight = params.total_mass * params.g
     tau_max = np.array([getattr(lim, f"{j}_torque") for j in JOINTS])
-    speed_max = np.array([getattr(lim, f"{j}_speed") for j in JOINTS])
-    power_max = np.array([getattr(lim, f"{j}_power") for j in JOINTS])
+    speed_max = keep * np.array([getattr(lim, f"{j}_speed") for j in JOINTS])
+    power_max = keep * np.array([getattr(lim, f"{j}_power") for j in JOINTS])
+    knee_range = (lim.knee_min + margin.angle, lim.knee_max - margin.angle)
+    hip_range = (lim.hip_min + margin.angle, lim.hip_max - margin.angle)
+    half_foot = params.l0 / 2 - margin.length
     lagrange = _lagrange_with(ca.sin, ca.cos)
     constants = params.model_constants
 
@@ -384,35 +437,57 @@ def solve(params: Parameters, problem: Problem, guess: Guess, *, verbose: bool =
     Q = ca.vertcat(*generalised_force([ux[i] * tau_max[i] for i in range(3)],
                                       [fx[0] * weight, fx[1] * weight, fx[2] * weight]))
     residual = ca.Function("residual", [sx, vx, ax, ux, fx], [M @ ax - b - Q])
+    # inverse dynamics of a motion, as the checks compute it (Newton-Euler from the torso down, the
+    # ground's force from the whole body's momentum): Q = M s_dd - b read back as torques and (R, M_z)
+    qx = M @ ax - b
+    t3 = qx[5]
+    t2 = qx[4] + t3
+    t1 = qx[3] + t2
+    inverse = ca.Function("inverse", [sx, vx, ax], [ca.vertcat(t1, t2, t3) / tau_max,
+                                                     ca.vertcat(qx[0], qx[1], qx[2] + t1) / weight])
 
     opti = ca.Opti()
     T = [opti.variable() for _ in PHASES]
     travel = opti.variable()
 
-    def path(name, support, s, v, a, u, f):
-        """The dynamics and every path constraint at one collocation point (a node or a midpoint)."""
-        opti.subject_to(residual(s, v, a, u, f) == 0)
-        opti.subject_to(opti.bounded(-1, u, 1))
+    def limits_at(support, s, v, u, f):
+        """The checks' limits (with the margins) at one point: torques u (in tau_max), ground force f
+        (in m g), speeds, powers, joint ranges, heights."""
+        opti.subject_to(opti.bounded(-keep, u, keep))
         rate = _joint_rates(v)
         for j in range(3):
             opti.subject_to(opti.bounded(-speed_max[j], rate[j], speed_max[j]))
             opti.subject_to(opti.bounded(-power_max[j], u[j] * tau_max[j] * rate[j], power_max[j]))
         knee, hip = _flexion(s)
-        opti.subject_to(opti.bounded(lim.knee_min, knee, lim.knee_max))
-        opti.subject_to(opti.bounded(lim.hip_min, hip, lim.hip_max))
-        for y in _point_heights(s, params, ca.sin):
-            opti.subject_to(y >= 0)
-        # the foot: its accelerations zero where it is fixed (support), its angle's in flight (flat, eq. 3);
+        opti.subject_to(opti.bounded(knee_range[0], knee, knee_range[1]))
+        opti.subject_to(opti.bounded(hip_range[0], hip, hip_range[1]))
+        for i, y in enumerate(_point_heights(s, params, ca.sin)):
+            opti.subject_to(y >= (0.0 if i < 3 else margin.length))  # the foot's points reach the ground
+        if support:
+            opti.subject_to(f[1] >= 0)
+            opti.subject_to(opti.bounded(-keep * lim.mu * f[1], f[0], keep * lim.mu * f[1]))
+            opti.subject_to(opti.bounded(-half_foot * f[1], f[2], half_foot * f[1]))
+            opti.subject_to(f[1] <= keep * lim.max_grf)
+
+    def path(name, support, s, v, a, u, f):
+        """The dynamics and every path constraint at one collocation point (a node or a midpoint)."""
+        opti.subject_to(residual(s, v, a, u, f) == 0)
+        limits_at(support, s, v, u, f)
+        # the foot: its accelerations zero where it is fixed (support), its angle's in flight (flat, eq. 3:
+        # with phi0 = phi0' = 0 at takeoff and phi0'' = 0 at every node and midpoint, the quadratic
+        # acceleration keeps phi0 = 0 throughout; the ankle torque is then what the foot's equation needs);
         # its positions and rates follow from the phase's first node by the collocation (set once only:
         # equalities at every node would be redundant, and IPOPT counts degrees of freedom)
         if support:
             opti.subject_to(a[:3] == 0)
-            opti.subject_to(f[1] >= 0)
-            opti.subject_to(opti.bounded(-lim.mu * f[1], f[0], lim.mu * f[1]))
-            opti.subject_to(opti.bounded(-params.l0 / 2 * f[1], f[2], params.l0 / 2 * f[1]))
-            opti.subject_to(f[1] <= (problem.limits.landing_force if name == "landing" else lim.max_grf))
         else:
             opti.subject_to(a[2] == 0)
+
+    def check_point(support, s, v, a):
+        """The limits at a point between the collocation points, on the inverse dynamics of the
+        interpolated motion (what :func:`biped.analysis.checks.check_jump` sees when resampled)."""
+        u, f = inverse(s, v, a)
+        limits_at(support, s, v, u, f)
 
     nodes = []
     effort = 0
@@ -424,11 +499,13 @@ def solve(params: Parameters, problem: Problem, guess: Guess, *, verbose: bool =
         Am, U, Um = opti.variable(6, n), opti.variable(3, n + 1), opti.variable(3, n)
         F = opti.variable(3, n + 1) if support else ca.DM.zeros(3, n + 1)
         Fm = opti.variable(3, n) if support else ca.DM.zeros(3, n)
-        h = T[p] / n
+        widths = problem.widths(p)
+        edges = np.concatenate([[0.0], np.cumsum(widths)])
+        edges[-1] = 1.0
         lo, hi = problem.durations[p]
         opti.subject_to(opti.bounded(lo, T[p], hi))
-        g = guess.at(code, np.linspace(0, 1, n + 1))
-        gm = guess.at(code, (np.arange(n) + 0.5) / n)
+        g = guess.at(code, edges)
+        gm = guess.at(code, edges[:-1] + widths / 2)
         opti.set_initial(T[p], float(np.clip(guess.durations()[p], lo, hi)))
         opti.set_initial(S, g["s"].T)
         opti.set_initial(V, g["s_d"].T)
@@ -447,12 +524,16 @@ def solve(params: Parameters, problem: Problem, guess: Guess, *, verbose: bool =
             opti.subject_to(V[:, 0] == Vp[:, -1])
             opti.subject_to(U[:, 0] == Up[:, -1])
         for k in range(n):
+            h = T[p] * float(widths[k])
             a0, am, a1 = A[:, k], Am[:, k], A[:, k + 1]
             opti.subject_to(V[:, k + 1] == V[:, k] + h * _velocity_weights(1.0, a0, am, a1))
             opti.subject_to(S[:, k + 1] == S[:, k] + h * V[:, k] + h ** 2 * _position_weights(1.0, a0, am, a1))
             s_mid = S[:, k] + h / 2 * V[:, k] + h ** 2 * _position_weights(0.5, a0, am, a1)
             v_mid = V[:, k] + h * _velocity_weights(0.5, a0, am, a1)
             path(name, support, s_mid, v_mid, am, Um[:, k], Fm[:, k])
+            for x in problem.check_points:
+                check_point(support, S[:, k] + x * h * V[:, k] + h ** 2 * _position_weights(x, a0, am, a1),
+                            V[:, k] + h * _velocity_weights(x, a0, am, a1), _quadratic(x, a0, am, a1))
             effort = effort + h / 6 * (ca.sumsqr(U[:, k]) + 4 * ca.sumsqr(Um[:, k]) + ca.sumsqr(U[:, k + 1]))
         for k in range(n + 1):
             path(name, support, S[:, k], V[:, k], A[:, k], U[:, k], F[:, k])
@@ -460,7 +541,7 @@ def solve(params: Parameters, problem: Problem, guess: Guess, *, verbose: bool =
             opti.subject_to(S[:3, 0] == 0)  # the foot flat at the origin
             opti.subject_to(V[:, 0] == 0)  # from rest
             cx = _com_x(S[:, 0], params, ca.cos)
-            opti.subject_to(opti.bounded(-params.l0 / 2, cx, params.l0 / 2))  # it could stand there
+            opti.subject_to(opti.bounded(-half_foot, cx, half_foot))  # it could stand there
             opti.subject_to(F[:, n] == 0)  # the foot unloads at takeoff
         if name == "flight":
             opti.subject_to(S[1, n] == 0)  # touchdown: flat (phi0 = 0 throughout) on the ground, at rest
@@ -498,7 +579,9 @@ def solve(params: Parameters, problem: Problem, guess: Guess, *, verbose: bool =
         val = lambda var, rows, cols: (np.zeros((cols, rows)) if isinstance(var, ca.DM)  # noqa: E731
                                        else np.asarray(value(var), dtype=float).reshape(rows, cols).T)
         pad = lambda a: np.vstack([a, np.zeros((1, a.shape[1]))])  # noqa: E731  (no interval after a phase's last node)
-        parts["t"].append(offset + Tp * np.arange(n + 1) / n)
+        edges = np.concatenate([[0.0], np.cumsum(problem.widths(p))])
+        edges[-1] = 1.0
+        parts["t"].append(offset + Tp * edges)
         parts["phase"].append(np.full(n + 1, PHASE_CODES[p], dtype=np.int8))
         parts["s"].append(val(S, 6, n + 1))
         parts["s_d"].append(val(V, 6, n + 1))
@@ -530,18 +613,22 @@ def guess_from_solution(solution: Solution, label: str = "") -> Guess:
                  phase=x["phase"], label=label)
 
 
-def solve_staged(params: Parameters, problem: Problem, guess: Guess, start_travel: float = 0.5) -> Solution:
+def solve_staged(params: Parameters, problem: Problem, guess: Guess, start_travel: float | None = 0.5,
+                 wide: bool = True) -> Solution:
     """``problem`` solved in stages, each from the one before: the least effort for ``start_travel`` m
     within :data:`WIDE` limits from ``guess`` (a dynamically consistent motion near the warm start), the
     same within the problem's limits (a feasible motion), then ``problem`` itself. From a warm start that
     breaks the limits, IPOPT on the farthest-jump problem directly ended in a far worse local optimum
-    (docs/optimal.md). The solver record sums the stages (``stages`` lists each); the first stage that
+    (docs/optimal.md). ``wide`` False leaves out the first stage, ``start_travel`` None both (a guess
+    that keeps the limits already, as the safe jump of docs/safe-jump.md does, goes to ``problem``
+    directly). The solver record sums the stages (``stages`` lists each); the first stage that
     does not converge is returned as it is (flagged, never a result)."""
     stages = []
     current = guess
-    plan = [Problem(objective="effort", travel=start_travel, nodes=problem.nodes, limits=limits,
-                    durations=problem.durations, tol=problem.tol, max_iter=problem.max_iter)
-            for limits in (WIDE, problem.limits)] + [problem]
+    warm = [] if start_travel is None else [
+        replace(problem, objective="effort", travel=start_travel, limits=limits)
+        for limits in ((WIDE, problem.limits) if wide else (problem.limits,))]
+    plan = warm + [problem]
     for step in plan:
         solution = solve(params, step, current)
         stages.append(dict(solution.solver))
@@ -625,9 +712,11 @@ def _rates(params: Parameters, solution: Solution, k: int, support: bool):
 def defects(solution: Solution, params: Parameters, dt: float = 1e-3) -> dict:
     """The collocation against the project's RK4 (:func:`biped.engine.rk4.integrate`) with its torques.
 
-    Each interval is integrated from its node's state, with the interval's piecewise-linear torque and
-    the phase's dynamics (:func:`accelerations`: the foot fixed in support, all six coordinates free in
-    flight), at steps of at most ``dt`` s, and compared with the next node. Returns ``max_position``
+    Each interval is integrated from its node's state, with the interval's torque (quadratic through
+    node, midpoint and next node) and the phase's dynamics (:func:`accelerations`: the foot fixed in
+    support; in flight the five-coordinate system with the foot held flat, the ankle torque computed
+    from that constraint at each RK4 stage, not interpolated: :func:`flat_foot_flight`), at steps of at
+    most ``dt`` s, and compared with the next node. Returns ``max_position``
     (m or rad) and ``max_rate`` (m/s or rad/s) over all intervals, and the same per phase; and
     ``open_loop_phase``: each phase integrated whole from its first node (the error then grows with the
     motion's instability, the landing's above all).
@@ -679,3 +768,54 @@ def landing_force(trajectory: Trajectory, window: float) -> float:
     if len(values) <= n:
         return float(np.mean(values))
     return float(np.max(np.convolve(values, np.ones(n) / n, mode="valid")))
+
+
+def active_constraints(solution: Solution, params: Parameters, problem: Problem | None = None,
+                       within: float = 0.01) -> dict:
+    """The constraints at their bound in ``solution`` (``problem``'s limits with its margins; default
+    :class:`Problem`): each one whose value at a node or midpoint comes within ``within`` (a fraction of
+    the bound, or of the range for the joint ranges and of the foot's half length for the ZMP) of it,
+    with the phase(s) where, and the durations at their bounds. Returns {name: "phase, phase"}."""
+    problem = Problem() if problem is None else problem
+    lim, margin = problem.limits, problem.margins
+    keep = 1.0 - margin.fraction
+    found: dict = {}
+
+    def note(name, phase):
+        found.setdefault(name, [])
+        if phase not in found[name]:
+            found[name].append(phase)
+
+    for name, code in zip(PHASES, PHASE_CODES):
+        idx = _phase_nodes(solution, code)
+        rows = [(solution.s[k], solution.s_d[k], solution.torque[k], solution.force[k]) for k in idx]
+        for k in idx[:-1]:
+            s, v, _, _ = _interval_state(solution, k, [(solution.t[k + 1] - solution.t[k]) / 2])
+            rows.append((s[0], v[0], solution.torque_mid[k], solution.force_mid[k]))
+        for s, v, u, f in rows:
+            rate = _joint_rates(v)
+            for j, joint in enumerate(JOINTS):
+                for kind, value in (("torque", abs(u[j])), ("speed", abs(rate[j])), ("power", abs(u[j] * rate[j]))):
+                    if value >= (1 - within) * keep * getattr(lim, f"{joint}_{kind}"):
+                        note(f"{joint} {kind}", name)
+            knee, hip = _flexion(s)
+            for label, x, lo, hi in (("knee flexion", knee, lim.knee_min, lim.knee_max),
+                                     ("hip flexion", hip, lim.hip_min, lim.hip_max)):
+                room = within * (hi - lo)
+                if x <= lo + margin.angle + room:
+                    note(f"{label} min", name)
+                if x >= hi - margin.angle - room:
+                    note(f"{label} max", name)
+            if code != FLIGHT and f[1] > 1e-6 * params.total_mass * params.g:
+                weight = params.total_mass * params.g
+                if f[1] >= (1 - within) * keep * lim.max_grf * weight:
+                    note("vertical ground force", name)
+                if abs(f[0]) >= (1 - within) * keep * lim.mu * f[1]:
+                    note("friction", name)
+                if abs(f[2]) >= (1 - within) * (params.l0 / 2 - margin.length) * f[1]:
+                    note("ZMP at the foot's end", name)
+    for p, (name, (lo, hi)) in enumerate(zip(PHASES, problem.durations)):
+        d = solution.durations[p]
+        if d <= lo * (1 + within) or d >= hi * (1 - within):
+            note(f"{name} duration", f"{d:.3f} s")
+    return {k: ", ".join(v) for k, v in found.items()}

@@ -1,0 +1,51 @@
+"""Solve the farthest jump (biped.analysis.optimal) from the safe 0.50 m jump of docs/safe-jump.md and
+judge it: the checks resampled at dt, the defects, the time. Usage:
+    python bench/optimal_solve.py OUT.json [nodes_s nodes_f nodes_l] [objective]
+"""
+
+import json
+import sys
+import time
+
+import numpy as np
+
+from biped.analysis import optimal as op
+from biped.analysis.checks import check_jump
+from biped.engine.jump import simulate
+from biped.engine.landing import LandingPlan
+from biped.model.parameters import Parameters
+
+SAFE = dict(phi1=0.7711876399902858, phi2=2.301121373193855, phi3=1.2453043861993367, Ts=0.11068972119742909,
+            profile="zero-force", kappa_y=0.7732427468987686, kappa_x=1.293482691794272)
+SAFE_PLAN = dict(touchdown_height=0.85, drop=0.2417601026943946, rise=0.1254536630381924, rise_time=0.8)
+
+FAILED = ("unilateral_contact", "friction_ok", "zmp_inside_support", "above_ground", "joint_limits_ok",
+          "grf_ok", "torque_ok", "speed_ok", "power_ok")
+
+
+def main():
+    out = sys.argv[1]
+    nodes = tuple(int(x) for x in sys.argv[2:5]) if len(sys.argv) >= 5 else op.Problem().nodes
+    objective = sys.argv[5] if len(sys.argv) >= 6 else "travel"
+    safe = simulate(Parameters.configuration(1, **SAFE), landing=LandingPlan(**SAFE_PLAN))
+    params = Parameters.configuration(1)
+    guess = op.guess_from_trajectory(safe, label="safe_0.50")
+    problem = op.Problem(objective=objective, travel=1.0 if objective == "effort" else None, nodes=nodes)
+    start = time.process_time()
+    sol = op.solve_staged(params, problem, guess, start_travel=None)
+    cpu = time.process_time() - start
+    r = op.trajectory(sol, params)
+    c = check_jump(r, op.H1)
+    d = op.defects(sol, params)
+    rec = {"nodes": nodes, "solver": sol.solver, "cpu": cpu, "travel": sol.travel, "durations": sol.durations,
+           "checks_ok": c["ok"], "failed": [k for k in FAILED if not c[k]],
+           "checks": {k: v for k, v in c.items() if isinstance(v, (int, float, bool))}, "defects": d,
+           "solution": sol.as_dict()}
+    json.dump(rec, open(out, "w"), default=float)
+    print(json.dumps({k: rec[k] for k in ("nodes", "cpu", "travel", "durations", "checks_ok", "failed")}, default=float))
+    print("solver", {k: sol.solver[k] for k in ("converged", "status", "iterations", "seconds")})
+    print("defects", d["max_position"], d["max_rate"], {k: v["max_position"] for k, v in d["by_phase"].items()})
+
+
+if __name__ == "__main__":
+    main()
