@@ -30,8 +30,13 @@ def main():
     safe = simulate(Parameters.configuration(1, **SAFE), landing=LandingPlan(**SAFE_PLAN))
     params = Parameters.configuration(1)
     guess = op.guess_from_trajectory(safe, label="safe_0.50")
-    problem = op.Problem(objective=objective, travel=1.0 if objective == "effort" else None, nodes=nodes)
+    durations = json.loads(sys.argv[6]) if len(sys.argv) >= 7 else op.Problem().durations
+    max_iter = int(sys.argv[7]) if len(sys.argv) >= 8 else op.Problem().max_iter
+    problem = op.Problem(objective=objective, travel=1.0 if objective == "effort" else None, nodes=nodes,
+                         durations=tuple(map(tuple, durations)), max_iter=max_iter)
     start = time.process_time()
+    if len(sys.argv) >= 9:  # warm start from an earlier answer of this script
+        guess = op.guess_from_solution(op.Solution.from_dict(json.load(open(sys.argv[8]))["solution"]))
     sol = op.solve_staged(params, problem, guess, start_travel=None)
     cpu = time.process_time() - start
     r = op.trajectory(sol, params)
@@ -44,6 +49,9 @@ def main():
     json.dump(rec, open(out, "w"), default=float)
     print(json.dumps({k: rec[k] for k in ("nodes", "cpu", "travel", "durations", "checks_ok", "failed")}, default=float))
     print("solver", {k: sol.solver[k] for k in ("converged", "status", "iterations", "seconds")})
+    print("checks", {k: round(v, 4) for k, v in rec["checks"].items() if isinstance(v, float)})
+    if sol.converged:
+        print("active", op.active_constraints(sol, params, problem))
     print("defects", d["max_position"], d["max_rate"], {k: v["max_position"] for k, v in d["by_phase"].items()})
 
 

@@ -100,17 +100,20 @@ class Margins:
 
     fraction : torques, speeds, powers and the vertical ground force are bounded at (1 - fraction) of
         their limits.
-    length : m, the ZMP is kept ``length`` inside the foot's ends, and the knee, hip and head at least
-        ``length`` above the ground (the foot's points are on it in support and at touchdown).
+    length : m, the knee, hip and head are kept at least ``length`` above the ground (the foot's
+        points are on it in support and at touchdown).
+    zmp : m, the ZMP is kept ``zmp`` inside the foot's ends (2 mm left it by 0.3 mm between points
+        of a 32 ms stance interval).
     angle : rad, the knee and hip flexion are kept ``angle`` inside their ranges.
     """
 
     fraction: float = 0.02
     length: float = 0.002
+    zmp: float = 0.005
     angle: float = 0.01
 
     def __post_init__(self):
-        for name in ("fraction", "length", "angle"):
+        for name in ("fraction", "length", "zmp", "angle"):
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and 0 <= value < 0.5):
                 raise ValueError(f"{name}: {value!r} must be a number in [0, 0.5)")
@@ -192,7 +195,18 @@ class Problem:
     margins : Margins kept inside ``limits`` at the collocation points.
     check_points : fractions of each interval, besides the node and the midpoint, where the checks'
         quantities (the torques and ground force by inverse dynamics of the interpolated motion, as the
-        checks compute them) are held within the limits too.
+        checks compute them) are held within the limits too, in flight.
+    support_points : the same in the stance and landing, where the friction and ZMP ratios change fast
+        wherever R_y is small.
+    linear_torque : the torques linear over each interval (the midpoint's the mean of the nodes'):
+        with free midpoint torques IPOPT found flights whose torques alternate between node and
+        midpoint (hip +-392 N m), which meet the equations at the collocation points and break them
+        between (0.74 kN of unbalanced force in the resampled flight; docs/optimal.md).
+    flight_force : m g, at the check points of the flight the ground force and foot moment that the
+        interpolated motion needs (inverse dynamics; zero for a motion that obeys the flight's equations)
+        are held within this: the resampled flight obeys its equations between the collocation points.
+    contact_points : more check points in the stance's last interval (and, mirrored, the landing's
+        first), where R and M_z reach zero and the friction and ZMP ratios are sensitive.
     durations : ((min, max) s) per phase.
     tol : IPOPT's tolerance; max_iter its iteration limit.
     """
@@ -204,6 +218,10 @@ class Problem:
     limits: CheckLimits = H1
     margins: Margins = field(default_factory=Margins)
     check_points: tuple = (0.25, 0.75)
+    support_points: tuple = (0.125, 0.25, 0.375, 0.625, 0.75, 0.875)
+    linear_torque: bool = True
+    flight_force: float = 0.02
+    contact_points: tuple = (0.875, 0.95, 0.99)
     durations: tuple = ((0.1, 0.5), (0.1, 1.0), (0.3, 1.5))
     tol: float = 1e-6
     max_iter: int = 1500
@@ -221,8 +239,13 @@ class Problem:
             raise TypeError(f"limits: {self.limits!r} is not a CheckLimits")
         if not isinstance(self.margins, Margins):
             raise TypeError(f"margins: {self.margins!r} is not a Margins")
-        if any(not (0 < x < 1) or x == 0.5 for x in self.check_points):
-            raise ValueError(f"check_points: {self.check_points!r} must be fractions in (0, 1) other than 0.5")
+        for name in ("check_points", "support_points"):
+            if any(not (0 < x < 1) or x == 0.5 for x in getattr(self, name)):
+                raise ValueError(f"{name}: {getattr(self, name)!r} must be fractions in (0, 1) other than 0.5")
+        if any(not (0 < x < 1) for x in self.contact_points):
+            raise ValueError(f"contact_points: {self.contact_points!r} must be fractions in (0, 1)")
+        if not (isinstance(self.flight_force, (int, float)) and self.flight_force > 0):
+            raise ValueError(f"flight_force: {self.flight_force!r} must be a positive force (m g)")
         if len(self.durations) != 3 or any(not (0 < lo < hi) for lo, hi in self.durations):
             raise ValueError(f"durations: {self.durations!r} must be three (min, max) with 0 < min < max")
         if not self.tol > 0 or not (isinstance(self.max_iter, int) and self.max_iter > 0):
@@ -237,7 +260,9 @@ class Problem:
     def as_dict(self) -> dict:
         return {"objective": self.objective, "travel": self.travel, "nodes": list(self.nodes),
                 "grading": list(self.grading), "limits": self.limits.as_dict(), "margins": self.margins.as_dict(),
-                "check_points": list(self.check_points), "durations": [list(d) for d in self.durations],
+                "check_points": list(self.check_points),
+                "support_points": list(self.support_points), "linear_torque": self.linear_torque,
+                "flight_force": self.flight_force, "contact_points": list(self.contact_points), "durations": [list(d) for d in self.durations],
                 "tol": self.tol, "max_iter": self.max_iter}
 
 
@@ -425,7 +450,7 @@ def solve(params: Parameters, problem: Problem, guess: Guess, *, verbose: bool =
     power_max = keep * np.array([getattr(lim, f"{j}_power") for j in JOINTS])
     knee_range = (lim.knee_min + margin.angle, lim.knee_max - margin.angle)
     hip_range = (lim.hip_min + margin.angle, lim.hip_max - margin.angle)
-    half_foot = params.l0 / 2 - margin.length
+    half_foot = params.l0 / 2 - margin.zmp
     lagrange = _lagrange_with(ca.sin, ca.cos)
     constants = params.model_constants
 
@@ -478,16 +503,18 @@ def solve(params: Parameters, problem: Problem, guess: Guess, *, verbose: bool =
         # acceleration keeps phi0 = 0 throughout; the ankle torque is then what the foot's equation needs);
         # its positions and rates follow from the phase's first node by the collocation (set once only:
         # equalities at every node would be redundant, and IPOPT counts degrees of freedom)
-        if support:
-            opti.subject_to(a[:3] == 0)
-        else:
+        if not support:  # (in support the foot's coordinates are constants)
             opti.subject_to(a[2] == 0)
 
     def check_point(support, s, v, a):
         """The limits at a point between the collocation points, on the inverse dynamics of the
-        interpolated motion (what :func:`biped.analysis.checks.check_jump` sees when resampled)."""
+        interpolated motion (what :func:`biped.analysis.checks.check_jump` sees when resampled); in
+        flight the ground force that motion would need (zero where it obeys the flight's equations)
+        within ``flight_force`` m g (and the foot's moment within ``flight_force`` m g m)."""
         u, f = inverse(s, v, a)
         limits_at(support, s, v, u, f)
+        if not support:
+            opti.subject_to(opti.bounded(-problem.flight_force, f, problem.flight_force))
 
     nodes = []
     effort = 0
@@ -495,8 +522,19 @@ def solve(params: Parameters, problem: Problem, guess: Guess, *, verbose: bool =
     for p, (name, n) in enumerate(zip(PHASES, problem.nodes)):
         code = PHASE_CODES[p]
         support = name != "flight"
-        S, V, A = opti.variable(6, n + 1), opti.variable(6, n + 1), opti.variable(6, n + 1)
-        Am, U, Um = opti.variable(6, n), opti.variable(3, n + 1), opti.variable(3, n)
+        U, Um = opti.variable(3, n + 1), opti.variable(3, n)
+        if support:  # the foot fixed and flat: its coordinates are constants (the origin, or x_L on the ground)
+            foot = ca.vertcat(0, 0, 0) if name == "stance" else ca.vertcat(travel, 0, 0)
+            Sj, Vj, Aj, Amj = (opti.variable(3, n + 1), opti.variable(3, n + 1), opti.variable(3, n + 1),
+                               opti.variable(3, n))
+            S = ca.vertcat(ca.repmat(foot, 1, n + 1), Sj)
+            V, A = ca.vertcat(ca.MX.zeros(3, n + 1), Vj), ca.vertcat(ca.MX.zeros(3, n + 1), Aj)
+            Am = ca.vertcat(ca.MX.zeros(3, n), Amj)
+            free = slice(3, 6)
+        else:
+            Sj, Vj, Aj, Amj = S, V, A, Am = (opti.variable(6, n + 1), opti.variable(6, n + 1),
+                                              opti.variable(6, n + 1), opti.variable(6, n))
+            free = slice(0, 6)
         F = opti.variable(3, n + 1) if support else ca.DM.zeros(3, n + 1)
         Fm = opti.variable(3, n) if support else ca.DM.zeros(3, n)
         widths = problem.widths(p)
@@ -507,10 +545,10 @@ def solve(params: Parameters, problem: Problem, guess: Guess, *, verbose: bool =
         g = guess.at(code, edges)
         gm = guess.at(code, edges[:-1] + widths / 2)
         opti.set_initial(T[p], float(np.clip(guess.durations()[p], lo, hi)))
-        opti.set_initial(S, g["s"].T)
-        opti.set_initial(V, g["s_d"].T)
-        opti.set_initial(A, g["s_dd"].T)
-        opti.set_initial(Am, gm["s_dd"].T)
+        opti.set_initial(Sj, g["s"][:, free].T)
+        opti.set_initial(Vj, g["s_d"][:, free].T)
+        opti.set_initial(Aj, g["s_dd"][:, free].T)
+        opti.set_initial(Amj, gm["s_dd"][:, free].T)
         opti.set_initial(U, np.clip(g["torque"] / tau_max, -1, 1).T)
         opti.set_initial(Um, np.clip(gm["torque"] / tau_max, -1, 1).T)
         if support:
@@ -520,32 +558,47 @@ def solve(params: Parameters, problem: Problem, guess: Guess, *, verbose: bool =
                 opti.set_initial(var, f0.T)
         if previous is not None:  # the junction: state and torques continuous
             Sp, Vp, Up = previous
-            opti.subject_to(S[:, 0] == Sp[:, -1])
-            opti.subject_to(V[:, 0] == Vp[:, -1])
+            # (the landing's foot is the flight's end by the touchdown conditions below)
+            opti.subject_to(S[free, 0] == Sp[free, -1])
+            opti.subject_to(V[free, 0] == Vp[free, -1])
             opti.subject_to(U[:, 0] == Up[:, -1])
         for k in range(n):
             h = T[p] * float(widths[k])
             a0, am, a1 = A[:, k], Am[:, k], A[:, k + 1]
-            opti.subject_to(V[:, k + 1] == V[:, k] + h * _velocity_weights(1.0, a0, am, a1))
-            opti.subject_to(S[:, k + 1] == S[:, k] + h * V[:, k] + h ** 2 * _position_weights(1.0, a0, am, a1))
+            rows = slice(3, 6) if support else slice(0, 6)  # in support the foot is a constant, not a variable
+            opti.subject_to(V[rows, k + 1] == V[rows, k] + h * _velocity_weights(1.0, a0, am, a1)[rows])
+            opti.subject_to(S[rows, k + 1] == S[rows, k] + h * V[rows, k]
+                            + h ** 2 * _position_weights(1.0, a0, am, a1)[rows])
             s_mid = S[:, k] + h / 2 * V[:, k] + h ** 2 * _position_weights(0.5, a0, am, a1)
             v_mid = V[:, k] + h * _velocity_weights(0.5, a0, am, a1)
             path(name, support, s_mid, v_mid, am, Um[:, k], Fm[:, k])
-            for x in problem.check_points:
+            if problem.linear_torque:  # no node-midpoint chatter (docs/optimal.md)
+                opti.subject_to(Um[:, k] == (U[:, k] + U[:, k + 1]) / 2)
+            extra = problem.support_points if support else problem.check_points
+            if name == "stance" and k == n - 1:
+                extra = extra + problem.contact_points
+            if name == "landing" and k == 0:
+                extra = extra + tuple(1 - x for x in problem.contact_points)
+            for x in extra:
                 check_point(support, S[:, k] + x * h * V[:, k] + h ** 2 * _position_weights(x, a0, am, a1),
                             V[:, k] + h * _velocity_weights(x, a0, am, a1), _quadratic(x, a0, am, a1))
             effort = effort + h / 6 * (ca.sumsqr(U[:, k]) + 4 * ca.sumsqr(Um[:, k]) + ca.sumsqr(U[:, k + 1]))
         for k in range(n + 1):
             path(name, support, S[:, k], V[:, k], A[:, k], U[:, k], F[:, k])
         if name == "stance":
-            opti.subject_to(S[:3, 0] == 0)  # the foot flat at the origin
-            opti.subject_to(V[:, 0] == 0)  # from rest
+            opti.subject_to(V[3:, 0] == 0)  # from rest (the foot flat at the origin: constants)
             cx = _com_x(S[:, 0], params, ca.cos)
             opti.subject_to(opti.bounded(-half_foot, cx, half_foot))  # it could stand there
-            opti.subject_to(F[:, n] == 0)  # the foot unloads at takeoff
+            opti.subject_to(1e3 * F[:, n] == 0)  # the foot unloads at takeoff (scaled: held to 1e-3 of the tolerance)
         if name == "flight":
-            opti.subject_to(S[1, n] == 0)  # touchdown: flat (phi0 = 0 throughout) on the ground, at rest
-            opti.subject_to(V[:2, n] == 0)
+            # the foot leaves and reaches the ground at rest: y0 ~ y0'' (t - t_c)^2 / 2 there, so y0'' >= 0
+            # keeps it above the ground between the points
+            opti.subject_to(A[1, 0] >= 0)
+            opti.subject_to(A[1, n] >= 0)
+            opti.subject_to(1e3 * S[1, n] == 0)  # scaled: the checks allow 1e-9 m below the ground
+            opti.subject_to(S[2, n] == 0)  # (phi0'' = 0 keeps phi0 = 0 only to the tolerance)
+            opti.subject_to(V[2, n] == 0)  # touchdown: flat (phi0 = 0 throughout) on the ground, at rest
+            opti.subject_to(1e3 * V[:2, n] == 0)
             opti.subject_to(S[0, n] == travel)
         if name == "landing":
             opti.subject_to(V[3:, n] == 0)  # at rest, static (the foot is at rest throughout)
@@ -559,7 +612,8 @@ def solve(params: Parameters, problem: Problem, guess: Guess, *, verbose: bool =
         opti.subject_to(travel == problem.travel)
         opti.minimize(effort)
     options = {"ipopt.tol": problem.tol, "ipopt.max_iter": problem.max_iter, "ipopt.print_level": 5 if verbose else 0,
-               "print_time": False, "ipopt.sb": "yes", "ipopt.mu_strategy": "adaptive", "expand": True}
+               "print_time": False, "ipopt.sb": "yes", "ipopt.mu_strategy": "adaptive", "ipopt.constr_viol_tol": 1e-8,
+               "ipopt.acceptable_tol": 1e-5, "ipopt.acceptable_constr_viol_tol": 1e-8, "expand": True}
     opti.solver("ipopt", options)
     start = time.perf_counter()
     try:
@@ -614,14 +668,15 @@ def guess_from_solution(solution: Solution, label: str = "") -> Guess:
 
 
 def solve_staged(params: Parameters, problem: Problem, guess: Guess, start_travel: float | None = 0.5,
-                 wide: bool = True) -> Solution:
+                 wide: bool = True, restarts: int = 0) -> Solution:
     """``problem`` solved in stages, each from the one before: the least effort for ``start_travel`` m
     within :data:`WIDE` limits from ``guess`` (a dynamically consistent motion near the warm start), the
     same within the problem's limits (a feasible motion), then ``problem`` itself. From a warm start that
     breaks the limits, IPOPT on the farthest-jump problem directly ended in a far worse local optimum
     (docs/optimal.md). ``wide`` False leaves out the first stage, ``start_travel`` None both (a guess
     that keeps the limits already, as the safe jump of docs/safe-jump.md does, goes to ``problem``
-    directly). The solver record sums the stages (``stages`` lists each); the first stage that
+    directly). ``restarts``: a stage that stops without converging is solved again from its last
+    iterate, at most this many times (each is listed in ``stages``). The solver record sums the stages (``stages`` lists each); the first stage that
     does not converge is returned as it is (flagged, never a result)."""
     stages = []
     current = guess
@@ -632,12 +687,17 @@ def solve_staged(params: Parameters, problem: Problem, guess: Guess, start_trave
     for step in plan:
         solution = solve(params, step, current)
         stages.append(dict(solution.solver))
+        for _ in range(restarts):  # IPOPT again from where it stopped (its iterate as the guess)
+            if solution.converged:
+                break
+            solution = solve(params, step, guess_from_solution(solution))
+            stages.append({**solution.solver, "restart": True})
         if not solution.converged:
             break
         current = guess_from_solution(solution)
     solver = {**solution.solver, "iterations": sum(s["iterations"] for s in stages),
               "seconds": sum(s["seconds"] for s in stages), "stages": stages,
-              "converged": bool(solution.converged and len(stages) == len(plan))}
+              "converged": bool(solution.converged and sum(1 for s in stages if not s.get("restart")) == len(plan))}
     return Solution(**{**{k: getattr(solution, k) for k in ARRAYS + ("durations", "travel", "effort")}, "solver": solver})
 
 
@@ -812,7 +872,7 @@ def active_constraints(solution: Solution, params: Parameters, problem: Problem 
                     note("vertical ground force", name)
                 if abs(f[0]) >= (1 - within) * keep * lim.mu * f[1]:
                     note("friction", name)
-                if abs(f[2]) >= (1 - within) * (params.l0 / 2 - margin.length) * f[1]:
+                if abs(f[2]) >= (1 - within) * (params.l0 / 2 - margin.zmp) * f[1]:
                     note("ZMP at the foot's end", name)
     for p, (name, (lo, hi)) in enumerate(zip(PHASES, problem.durations)):
         d = solution.durations[p]
