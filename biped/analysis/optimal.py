@@ -17,28 +17,35 @@ the re-integration and the property tests use one definition.
 
 **Phases** (durations T_s, T_f, T_l are decision variables, N nodes each, h = T / N):
 
-1. stance: the foot flat and fixed at the origin (eqs. 1-3); the robot starts at rest with its CoM over
-   the foot (it could stand there); at takeoff the ground force is zero (R and M_z = 0: the foot
-   unloads, no force step);
-2. flight: R = M_z = 0; the foot stays flat (phi0 = 0, eq. 3, as in the paper's flight);
+1. stance: the foot flat and fixed at the origin (eqs. 1-3; its coordinates are constants); the robot
+   starts at rest with its CoM over the foot (it could stand there); at takeoff the ground force is
+   zero (R and M_z = 0: the foot unloads, no force step);
+2. flight: R = M_z = 0; the foot flat **by construction** (phi0 = 0, eq. 3, as in the paper's flight):
+   phi0 = phi0' = 0 at takeoff and phi0'' = 0 at every node and midpoint, so the quadratic acceleration
+   keeps phi0 = 0 throughout, and the ankle torque is whatever the foot's equation needs (bounded by
+   the ankle's limit); the foot's vertical acceleration is >= 0 at lift-off and touchdown;
 3. touchdown: the foot flat, on the ground and **at rest** (velocity zero: no impact, as the
    landing-aware jumps of :mod:`biped.engine.landing`), at x0 = x_L, the travel;
-4. landing: the foot fixed at x_L, to rest: s_d = s_dd = 0 at the end (static, the CoM over the foot).
+4. landing: the foot fixed at x_L (constants), to rest: s_d = s_dd = 0 at the end (static).
 
-**Transcription.** At every node the state (s, s_d), the acceleration s_dd, the torques and (in
-support) R and M_z are variables; the acceleration is piecewise linear in time, so that
+**Transcription.** Nodes carry the state (s, s_d), the acceleration s_dd, the torques and (in support)
+R and M_z; each interval's midpoint carries s_dd (and R, M_z). The acceleration is quadratic through node,
+midpoint and next node, and the state follows by exact integration (Simpson's weights):
 
-    s_d[k+1] = s_d[k] + h (a[k] + a[k+1]) / 2,   s[k+1] = s[k] + h s_d[k] + h^2 (2 a[k] + a[k+1]) / 6
+    s_d(h) = s_d0 + h (a0 + 4 am + a1) / 6,   s(h) = s0 + h s_d0 + h^2 (a0 + 2 am) / 6
 
-(exact for that acceleration), and the Lagrange equations hold at every node. Torques are continuous
-across the phase junctions and piecewise linear between nodes (the history that is re-integrated).
+The torques are linear over each interval (:attr:`Problem.linear_torque`); the mesh is graded per phase
+(:attr:`Problem.grading`: fine at takeoff and after touchdown). Lagrange's equations hold at every node
+and midpoint.
 
-**Constraints** at every node (the checks of :mod:`biped.analysis.checks`, with :data:`H1`): R_y >= 0,
-|R_x| <= mu R_y, |M_z| <= (l0/2) R_y (ZMP within the foot), R_y <= max_grf m g, and in the landing
-R_y <= ``landing_force`` m g (on the nodes: the force is piecewise linear between them, so the 5 ms
-average is bounded too); |tau_j| <= tau_max, |omega_j| <= omega_max, |tau_j omega_j| <= P_max; knee
-flexion phi2 - phi1 and hip flexion phi2 - phi3 within their ranges; every drawn point (foot ends,
-ankle, knee, hip, head) at y >= 0.
+**Constraints** (the checks of :mod:`biped.analysis.checks`, with :data:`H1`): R_y >= 0,
+|R_x| <= mu R_y, |M_z| <= (l0/2) R_y (ZMP within the foot), R_y <= ``max_grf`` m g; |tau_j| <= tau_max,
+|omega_j| <= omega_max, |tau_j omega_j| <= P_max; knee flexion phi2 - phi1 and hip flexion phi2 - phi3
+within their ranges; every drawn point (foot ends, ankle, knee, hip, head) at y >= 0. They hold at every
+node and midpoint with the design margins of :class:`Margins`, and between them: at more points per
+interval (:attr:`Problem.check_points`, ``support_points``, ``contact_points``) on the inverse dynamics of
+the interpolated motion, which is what the checks compute on the resampled optimum; in flight that motion
+must also need no ground force (within :attr:`Problem.flight_force`).
 
 **Problems.** ``"travel"``: maximize x_L (with a small effort term, :data:`EFFORT_WEIGHT`, that makes
 the optimum unique where travel does not fix it); ``"effort"``: minimize the integral of

@@ -6,7 +6,8 @@ sample; the torques are its Newton-Euler ones, :mod:`biped.analysis.inverse_dyna
 and tracking replays against the plan, the landing held, and the robustness table of
 :data:`biped.mujoco.replay.ROBUSTNESS`. ``campaign``, a function of the Trajectory returning a JSON
 value, adds another study under ``"campaign"``: the hook for issue 17's randomized robustness campaign,
-so that the optimal jump (notebook 9) gets the same campaign as the safe jump without a copy of it.
+so that the optimal jump gets the same campaign as the safe jump without a copy of it (notebook 9 passes
+``lambda r: biped.mujoco.campaign.campaign(r, 20, limits=H1)``: plan tracked, torques saturated at h1).
 """
 
 from __future__ import annotations

@@ -30,12 +30,13 @@ def fig_limits(trajectory, loads, limits, title: str):
 
 
 def fig_ground_force(trajectory, weight: float, landing_limit: float, title: str):
-    """The ground force (R_x, R_y) in weights m g over the jump, the landing limit dashed."""
+    """The ground force (R_x, R_y) in weights m g over the jump, the limit on R_y (``max_grf``, judged
+    on its 5 ms mean) dashed."""
     r = trajectory
     fig, ax = plt.subplots(figsize=(8, 3.2), constrained_layout=True)
     ax.plot(r.t, r.grf[:, 1] / weight, label="R_y / m g")
     ax.plot(r.t, r.grf[:, 0] / weight, label="R_x / m g")
-    ax.axhline(landing_limit, color="0.3", lw=0.8, ls="--", label="landing limit")
+    ax.axhline(landing_limit, color="0.3", lw=0.8, ls="--", label="limit on R_y (5 ms mean)")
     for k in (r.takeoff_index, r.touchdown_index):
         ax.axvline(r.t[k], color="0.6", lw=0.8, ls=":")
     ax.set_xlabel("t (s)")
