@@ -217,3 +217,20 @@ def test_optimal_notebook_writes_its_record(smoke_reports):
         assert np.all(np.diff(data["t"]) > 0) and np.max(np.diff(data["t"])) <= PARAMS.dt + 1e-12
     else:
         assert "checks" not in record and not data_file.exists()
+
+
+def test_active_constraints_name_what_is_at_its_bound():
+    """A torque at its bound (with the margin) in the stance is named, with its phase; nothing else of a
+    robot standing still is."""
+    weight = PARAMS.total_mass * PARAMS.g
+    phase = np.repeat(np.array([0, 1, 2], np.int8), 3)
+    t = np.concatenate([[0, 0.15, 0.3], 0.3 + np.array([0, 0.15, 0.3]), 0.6 + np.array([0, 0.25, 0.5])])
+    s = np.repeat(np.array([[0, 0, 0, 1.2, 2.8, 1.4]]), 9, 0)
+    torque = np.zeros((9, 3))
+    torque[1, 1] = 0.98 * 600.0
+    force = np.where(phase[:, None] == 1, 0.0, [0.0, weight, 0.0])
+    z = np.zeros((9, 6))
+    sol = op.Solution(durations=(0.3, 0.3, 0.5), t=t, phase=phase, s=s, s_d=z, s_dd=z, s_dd_mid=z, torque=torque,
+                      torque_mid=np.zeros((9, 3)), force=force, force_mid=force.copy(), travel=0.0, effort=0.0,
+                      solver={"converged": True})
+    assert op.active_constraints(sol, PARAMS) == {"knee torque": "stance"}
