@@ -200,6 +200,19 @@ def test_verify_refuses_what_is_not_a_trajectory():
         verify({"t": [0.0]})
 
 
+def test_verify_refuses_a_landing_that_is_not_a_landing_function():
+    """The nominal-landing hook is checked before MuJoCo runs, and what it returns is checked too."""
+    from biped.engine.jump import simulate
+    from biped.model.parameters import Parameters
+    from biped.mujoco.verify import verify
+
+    r = simulate(Parameters.configuration(1), error_control=False)
+    with pytest.raises(TypeError, match="landing: 'tracked' is not a function"):
+        verify(r, landing="tracked")
+    with pytest.raises(TypeError, match="landing: returned NoneType"):
+        verify(r, landing=lambda tr: None)
+
+
 def test_optimal_notebook_writes_its_record(smoke_reports):
     """Notebook 9's record is under results.json runs.optimal_jump with the solver's keys; a converged
     solve brings checks, dynamics and the data file, a failed one neither (never drawn as a result)."""

@@ -8,6 +8,10 @@ and tracking replays against the plan, the landing held, and the robustness tabl
 value, adds another study under ``"campaign"``: the hook for issue 17's randomized robustness campaign,
 so that the optimal jump gets the same campaign as the safe jump without a copy of it (notebook 9 passes
 ``lambda r: biped.mujoco.campaign.campaign(r, 20, limits=H1)``: plan tracked, torques saturated at h1).
+``landing``, a function of the Trajectory returning a :class:`biped.mujoco.replay.Landing`, replaces the
+default nominal landing (:func:`biped.mujoco.replay.landing`: :data:`~biped.mujoco.replay.TRACKING`, torques
+unbounded), so that the nominal verdict can use the campaign's controller (notebook 9: torques saturated at
+h1, :data:`~biped.mujoco.replay.LANDING_TRACKING`, ``retime=True``).
 """
 
 from __future__ import annotations
@@ -16,15 +20,20 @@ from ..engine.trajectory import Trajectory
 from . import replay as mr
 
 
-def verify(trajectory: Trajectory, *, hold_time: float = mr.HOLD_TIME, cases=None, campaign=None) -> dict:
+def verify(trajectory: Trajectory, *, hold_time: float = mr.HOLD_TIME, cases=None, campaign=None,
+           landing=None) -> dict:
     """The ``"dynamics"`` record of ``trajectory`` (see the module docstring); ``cases``: the robustness
     table's model errors (default :data:`biped.mujoco.replay.ROBUSTNESS`); ``hold_time`` s of the landing
-    hold."""
+    hold (of the default landing; a ``landing`` function sets its own)."""
     if not isinstance(trajectory, Trajectory):
         raise TypeError(f"trajectory: {trajectory!r} is not a Trajectory")
     if campaign is not None and not callable(campaign):
         raise TypeError(f"campaign: {campaign!r} is not a function of the Trajectory")
-    landed = mr.landing(trajectory, hold_time=hold_time)
+    if landing is not None and not callable(landing):
+        raise TypeError(f"landing: {landing!r} is not a function of the Trajectory")
+    landed = mr.landing(trajectory, hold_time=hold_time) if landing is None else landing(trajectory)
+    if not isinstance(landed, mr.Landing):
+        raise TypeError(f"landing: returned {type(landed).__name__}, not a biped.mujoco.replay.Landing")
     table = mr.robustness(trajectory, cases)
     record = mr.dynamics_record(trajectory, landed=landed, table=table)
     if campaign is not None:
