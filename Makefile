@@ -75,6 +75,10 @@ ifneq ($(filter reports-build $(REPORTS)/%,$(MAKECMDGOALS)),)
 $(foreach run,$(RUN_FILES),$(eval $(call RUN_RULE,$(run))))
 endif
 
+# Notebook 9's comparison reads notebook 8's records (reports/runs/safe_jump*.json, the farthest that passes every
+# check): it runs after notebook 8's runs, and again when they change.
+$(REPORTS)/notebooks/optimal_jump.ipynb: $(filter $(REPORTS)/notebooks/safe_jump%.ipynb,$(EXECUTED))
+
 # MathJax 2.7 as the jupyter-server-mathjax package ships it, less what TeX-AMS_CHTML does not load
 $(MATHJAX): $(STAMP) tools/copy_mathjax.py
 	@$(PY) tools/copy_mathjax.py $(REPORTS)/mathjax
