@@ -22,6 +22,7 @@ from dataclasses import asdict
 from pathlib import Path
 
 from ..analysis.checks import CheckLimits
+from ..analysis.limits import preset
 from ..io.outputs import write_set
 from .figures import CAUSE_COLOURS
 
@@ -437,8 +438,9 @@ def _files(reports: Path, folder: str, suffix: str) -> list[Path]:
 
 
 #: The jumps of the front page's verdict after the paper's, each where its run exists: (run, what it is).
-VERDICT_RUNS = (("config1_landing", "the landing-aware jump"), ("safe_jump", "the safe jump"), ("safe_jump_far", "the safe jump, farther"),
-                ("optimal_jump", "the optimal jump"))
+#: A designer's run that says its distance (``design.D``) is named by it.
+VERDICT_RUNS = (("config1_landing", "the landing-aware jump"), ("safe_jump", "the designer's jump for 1 m"),
+                ("safe_jump_far", "the designer's farthest safe jump"), ("optimal_jump", "the optimal jump (collocation)"))
 
 
 def _largest(value):
@@ -493,13 +495,17 @@ def verdict_rows(runs: dict) -> list[dict]:
             else:
                 notes.append(f"{name}: did not converge")
         checks = record.get("checks") if isinstance(record.get("checks"), dict) else {}
+        design = record.get("design") if isinstance(record.get("design"), dict) else {}
+        if run == "safe_jump" and _number(design.get("D")) is not None:
+            what = f"the designer's jump for {design['D']:g} m"
         rows.append({"run": run, "what": what, "travel": record.get("foot_horizontal_distance"),
                      "paper_travel": record.get("paper", {}).get("foot_horizontal_distance"),
                      "flight_time": record.get("flight_time"), "rise": _rise(record),
                      "peak_torque": _largest(record.get("peak_torque")),
-                     "torques": _per_joint(record.get("peak_torque")),
-                     "speeds": _per_joint({j: checks.get(f"peak_speed_{j}") for j in JOINTS}),
-                     "powers": _per_joint(record.get("peak_power")), "force_mg": _force_mg(record),
+                     "torques": _per_joint(record.get("peak_torque")) or _from_checks(checks, "peak_torque"),
+                     "speeds": _from_checks(checks, "peak_speed"),
+                     "powers": _per_joint(record.get("peak_power")) or _from_checks(checks, "peak_power"),
+                     "force_mg": _force_mg(record),
                      "checks": checks.get("ok"), "stands": stands,
                      "campaign": (campaign["stand"], campaign["cases"]) if campaign else None, "notes": notes})
     return rows
@@ -515,6 +521,11 @@ def _per_joint(value) -> tuple | None:
         return None
     joints = tuple(_number(value.get(j)) for j in JOINTS)
     return joints if any(v is not None for v in joints) else None
+
+
+def _from_checks(checks: dict, name: str) -> tuple | None:
+    """(ankle, knee, hip) of the checks' ``<name>_<joint>`` entries (a record without its own per-joint entry)."""
+    return _per_joint({j: checks.get(f"{name}_{j}") for j in JOINTS})
 
 
 def _rise(record: dict) -> float | None:
@@ -538,31 +549,49 @@ def _force_mg(record: dict) -> float | None:
 
 
 def _verdict_table(rows: list[dict]) -> str:
-    def number(value, fmt):
-        return e(fmt.format(value)) if isinstance(value, (int, float)) and not isinstance(value, bool) else "–"
-
-    def joints(values, fmt, scale=1.0):
-        if values is None:
-            return "–"
-        return " / ".join("–" if v is None else e(fmt.format(v * scale)) for v in values)
-
+    """The verdict, narrow enough for the book's column: travel, checks, standing, the campaign; then what
+    else is known of each jump, as a list."""
     body = []
     for r in rows:
         stands = {True: "<td class='ok'>yes</td>", False: "<td class='fail'>no</td>"}.get(r["stands"], "<td>–</td>")
         campaign = r.get("campaign")
         body.append(f"<tr id='verdict-{e(r['run'])}'><th scope='row' class='text'>{e(r['what'])} (<code>{e(r['run'])}"
-                    f"</code>)</th><td>{number(r['travel'], '{:.3f}')}</td><td>{number(r['paper_travel'], '{:.2f}')}</td>"
-                    f"<td>{number(r['flight_time'], '{:.3f}')}</td><td>{number(r.get('rise'), '{:.2f}')}</td>"
-                    f"<td>{joints(r.get('torques'), '{:.0f}')}</td><td>{joints(r.get('speeds'), '{:.1f}')}</td>"
-                    f"<td>{joints(r.get('powers'), '{:.2f}', 1e-3)}</td><td>{number(r.get('force_mg'), '{:.2f}')}</td>"
+                    f"</code>)</th><td>{_number_cell(r['travel'], '{:.3f}')}</td>"
+                    f"<td>{_number_cell(r['paper_travel'], '{:.2f}')}</td><td>{_number_cell(r['flight_time'], '{:.3f}')}</td>"
                     + (_cell(r["checks"]) if r["checks"] is not None else "<td>–</td>") + stands
-                    + (f"<td>{campaign[0]} of {campaign[1]}</td>" if campaign else "<td>–</td>")
-                    + f"<td class='text'>{e('; '.join(r['notes']))}</td></tr>")
+                    + (f"<td>{campaign[0]} of {campaign[1]}</td>" if campaign else "<td>–</td>") + "</tr>")
+    notes = "".join(f"<li><code>{e(r['run'])}</code>: {e('; '.join(r['notes']))}</li>" for r in rows if r["notes"])
     return ("<table id='verdict'><thead><tr><th>jump</th><th>foot travel (m)</th><th>the paper (m)</th>"
-            "<th>flight time (s)</th><th>CoM rise (m)</th><th>peak torque ankle / knee / hip (N m)</th>"
-            "<th>peak speed (rad/s)</th><th>peak power (kW)</th><th>largest 5 ms vertical force (m g)</th>"
-            "<th>physical checks</th><th>ends standing</th><th>perturbed MuJoCo trials standing</th>"
-            f"<th>what else</th></tr></thead><tbody>{''.join(body)}</tbody></table>")
+            "<th>flight time (s)</th><th>physical checks</th><th>ends standing</th>"
+            f"<th>perturbed MuJoCo trials standing</th></tr></thead><tbody>{''.join(body)}</tbody></table>"
+            + (f"<ul id='verdict-notes'>{notes}</ul>" if notes else ""))
+
+
+def _number_cell(value, fmt) -> str:
+    return e(fmt.format(value)) if isinstance(value, (int, float)) and not isinstance(value, bool) else "–"
+
+
+def _demands_table(rows: list[dict], limits: CheckLimits) -> str:
+    """What each jump asks of the robot, peak by peak, under the limits of an H1-class leg (their last row)."""
+    def joints(values, fmt, scale=1.0):
+        if values is None:
+            return "–"
+        return " / ".join("–" if v is None else e(fmt.format(v * scale)) for v in values)
+
+    body = "".join(
+        f"<tr><th scope='row' class='text'><code>{e(r['run'])}</code></th><td>{_number_cell(r.get('rise'), '{:.2f}')}</td>"
+        f"<td>{joints(r.get('torques'), '{:.0f}')}</td><td>{joints(r.get('speeds'), '{:.1f}')}</td>"
+        f"<td>{joints(r.get('powers'), '{:.2f}', 1e-3)}</td><td>{_number_cell(r.get('force_mg'), '{:.2f}')}</td></tr>"
+        for r in rows)
+    torques = [getattr(limits, f"{j}_torque") for j in JOINTS]
+    speeds = [getattr(limits, f"{j}_speed") for j in JOINTS]
+    powers = [getattr(limits, f"{j}_power") for j in JOINTS]
+    limit = (f"<tr class='limits'><th scope='row' class='text'>limits (<code>h1</code>)</th><td>–</td>"
+             f"<td>{joints(torques, '{:.0f}')}</td><td>{joints(speeds, '{:.0f}')}</td>"
+             f"<td>{joints(powers, '{:.2f}', 1e-3)}</td><td>{_number_cell(limits.max_grf, '{:.1f}')}</td></tr>")
+    return ("<table id='demands'><thead><tr><th>jump</th><th>CoM rise (m)</th><th>peak torque ankle / knee / hip (N m)</th>"
+            "<th>peak speed (rad/s)</th><th>peak power (kW)</th><th>largest 5 ms vertical force (m g)</th></tr></thead>"
+            f"<tbody>{body}{limit}</tbody></table>")
 
 
 def _headline(runs: dict) -> str:
@@ -601,6 +630,14 @@ STYLE = """<style>
 </style>"""
 
 
+def _demands_intro(rows: list[dict]) -> str:
+    if not rows:
+        return ""
+    return ("**What each jump asks of the robot**, against the limits of an H1-class leg (the `h1` preset of "
+            "`biped.analysis.limits`: two Unitree H1 legs' torques and powers, one joint's speeds; every check "
+            "in full: [the results](results.md)):\n\n" + _demands_table(rows, preset("h1")))
+
+
 def front_page(reports: Path, results: dict, chapters: list[dict], prefix: str = "") -> str:
     """The front page, as MyST markdown for the book: the question, the verdict, the paper's numbers and
     ours, two animations and the chapters, one line each. ``chapters``: dicts with title, line and href;
@@ -631,6 +668,8 @@ landing flat. Does their jump come out as they report, and could a robot do it a
 MuJoCo where a replay exists, else by its own landing phase)?
 
 {_verdict_table(rows) if rows else "<p>No jump has run yet.</p>"}
+
+{_demands_intro(rows)}
 
 **The paper's numbers and ours** (`make reports`, this project's defaults; every result in full:
 [the results](results.md)):
