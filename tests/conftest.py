@@ -64,6 +64,8 @@ def smoke_reports(tmp_path_factory):
     reports = tmp_path_factory.mktemp("smoke") / "reports"
     for run_file in RUN_FILES:
         parameters = {**(yaml.safe_load(run_file.read_text()) or {}), "smoke": True}
+        if run_file.parent.name == "09_optimal_jump":  # notebook 8's records of this build, not the checkout's reports/
+            parameters["safe_runs"] = str(reports / "runs")
         notebook = ROOT / "notebooks" / f"{run_file.parent.name}.ipynb"
         result = run_notebook(notebook, parameters, reports, run_file.stem)
         assert result.returncode == 0, f"{notebook.name} ({run_file.stem}) failed:\n{result.stderr[-3000:]}"

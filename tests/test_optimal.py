@@ -222,6 +222,12 @@ def test_optimal_notebook_writes_its_record(smoke_reports):
     record = results["runs"]["optimal_jump"]
     assert set(record["solver"]) == {"name", "version", "converged", "iterations", "objective", "seconds"}
     assert record["solver"]["name"] == "casadi+ipopt" and record["solver"]["version"] == casadi.__version__
+    # the safe jump's row: one of this build's notebook-8 records that passes every check, else the 0.50 m jump
+    named = [n for n in ("safe_jump_far", "safe_jump") if f"notebook 8, {n})" in record["safe_jump_row"]]
+    if named:
+        assert json.loads((smoke_reports / "runs" / f"{named[0]}.json").read_text())["checks"]["ok"]
+    else:
+        assert record["safe_jump_row"] == "safe 0.50 m jump, paper's method (docs/safe-jump.md)"
     data_file = smoke_reports / "data" / "optimal_jump.npz"
     if record["solver"]["converged"]:
         assert {"checks", "dynamics", "defects"} <= set(record)
