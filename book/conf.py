@@ -20,6 +20,9 @@ extensions = ["myst_nb"]
 nb_execution_mode = "off"
 nb_merge_streams = True
 nb_output_stderr = "remove"
+# the notebooks' Markdown outputs (their tables of results) parsed as MyST, as the Markdown cells are:
+# CommonMark, myst-nb's default, has no tables and showed them as lines of "|"
+nb_render_markdown_format = "myst"
 # "hide-cell": the exercises' solutions folded away, a click away
 nb_code_prompt_show = "Show {type}"
 nb_code_prompt_hide = "Hide {type}"
