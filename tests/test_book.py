@@ -137,6 +137,21 @@ def test_run_pages_leave_out_the_injected_cell_stderr_build_paths_and_show_their
     assert derivation.count("tag_hide-cell") >= 4  # the exercises' solutions, folded away
 
 
+def test_the_notebooks_markdown_tables_are_tables(smoke_reports):
+    """A table a notebook prints as Markdown (the checks, the solves, the campaigns) reaches the page as an
+    HTML table in the cell's output, never as its lines of '|' (CommonMark, myst-nb's default, has no tables)."""
+    tables = 0
+    for page in (smoke_reports / "book").glob("0*/*.html"):
+        text = re.sub(r"<(pre|script|style)\b.*?</\1>", "", page.read_text(), flags=re.S)
+        visible = re.sub(r"<[^>]+>", " ", text)
+        # a delimiter row left as text ("---", or the em dash Sphinx's smart quotes make of it)
+        assert not re.search(r"\|\s*(-{3,}|—)\s*\|", visible), f"{page.name}: a Markdown table shown as text"
+        # a cell's output runs from its cell_output container to the next cell
+        outputs = [chunk.split('class="cell docutils')[0] for chunk in text.split('class="cell_output')[1:]]
+        tables += sum(chunk.count("<table") for chunk in outputs)
+    assert tables >= 10, f"{tables} tables in the notebooks' outputs"
+
+
 def test_link_equations_leaves_code_math_and_links_alone():
     linked = book.link_equations("eq. (12) and eqs. (19)-(20), `eq. (3)`, $eq. (4)$, [eq. (5)](x.md), eq. (22), "
                                  "(eq. 3) (eqs. 15-16)", "docs/a.md", "01_derivation/derivation.html")
