@@ -8,7 +8,7 @@ from biped.model.kinematics import (body_accelerations, body_coordinates, body_v
                               com_offset, joint_constraint_residuals, joint_points, lowest_point_height)
 from biped.model.momentum import centroidal_angular_momentum
 from biped.model.parameters import Parameters
-from biped.model.zmp import ground_reaction_force, zmp_moment, zmp_x
+from biped.model.zmp import ground_reaction_force, point_mass_zmp, zmp_moment, zmp_x
 
 P = Parameters(I3=0.9)  # a given inertia, so that I_i is not tied to m_i l_i^2/12
 RNG = np.random.default_rng(7)
@@ -61,6 +61,21 @@ def test_momentum_zmp_and_grf_equal_the_sympy_expressions():
         assert np.isclose(zmp_moment(q[k], qdd[k], P)[0], M14(*a), rtol=1e-12, atol=1e-12)
         assert np.isclose(zmp_x(q[k], qdd[k], P)[0], Z(*a), rtol=1e-10, atol=1e-12)
         assert np.allclose(ground_reaction_force(qdd[k], P)[0], [Rx(*a), Ry(*a)], rtol=1e-12, atol=1e-12)
+
+
+def test_the_point_mass_zmp_is_eq14_for_a_body_that_only_translates():
+    """Every link accelerating as the CoM does and none turning (dH_cm/dt = 0): eq. (14)'s ZMP is the
+    point-mass ZMP of the CoM; where the load ydd + g is not positive there is none (NaN)."""
+    q, _, _ = _random_state()
+    rng = np.random.default_rng(3)
+    a = rng.uniform(-8.0, 8.0, (N, 2))
+    qdd = np.zeros_like(q)
+    qdd[:, 0::3], qdd[:, 1::3] = a[:, :1], a[:, 1:]  # each link's (xdd, ydd) the same, phidd 0
+    com = centre_of_mass(q, P)
+    expected = zmp_x(q, qdd, P)
+    assert np.allclose(point_mass_zmp(com[:, 0], a[:, 0], com[:, 1], a[:, 1], P.g), expected, rtol=1e-12, atol=1e-12)
+    falling = point_mass_zmp(0.1, 1.0, 0.9, [-P.g, -2 * P.g], P.g)
+    assert np.all(np.isnan(falling))
 
 
 def test_com_offset_and_points():

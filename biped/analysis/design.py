@@ -62,6 +62,7 @@ from ..engine.torso_landing import TorsoPaths, horizontal_path
 from ..errors import JumpError
 from ..model.gap import touchdown_time
 from ..model.parameters import Parameters
+from ..model.zmp import point_mass_zmp
 from .batch import simulate_batch
 from .checks import check_jump
 from .limits import JOINTS, CheckLimits
@@ -78,7 +79,7 @@ RANGES = {"phi1": (0.6, 1.45), "phi2": (2.2, 3.4), "hip": (0.5, 2.4), "Ts": (0.0
           "kappa_x": (0.8, 1.9), "touchdown_height": (0.45, 0.85), "drop": (0.08, 0.4), "rise": (0.0, 0.3),
           "touchdown_offset": (-0.3, 0.0), "settle_time": (0.3, 1.0), "torso": (0.9, 1.7),
           "torso_time": (0.3, 1.5)}
-#: The screen keeps a torso-pitch landing whose point-mass ZMP (:meth:`TorsoPaths.point_mass_zmp`) stays
+#: The screen keeps a torso-pitch landing whose point-mass ZMP (:func:`biped.model.zmp.point_mass_zmp` of :meth:`TorsoPaths.com_motion`) stays
 #: within this fraction of the half foot (the links' rotation moves the landing's own ZMP).
 SCREEN_ZMP = 1.0
 #: The families: ``torso`` (default, the extended) and ``paper`` (the landing of eqs. 13-14).
@@ -173,7 +174,7 @@ def sample(n: int, seed: int, family: str = "torso") -> list[Candidate]:
 
 def best_offset(profile: VerticalProfile, vx: float, settle_time: float) -> tuple[float, float]:
     """The touchdown offset X (m, in :data:`RANGES`) whose torso-pitch landing has the smallest largest
-    point-mass ZMP (:meth:`biped.engine.torso_landing.TorsoPaths.point_mass_zmp`), and that ZMP (m):
+    point-mass ZMP (:func:`biped.model.zmp.point_mass_zmp`), and that ZMP (m):
     bounded Brent minimisation (scipy) of max |x_zmp| over 300 samples of the landing."""
     from scipy.optimize import minimize_scalar
 
@@ -181,7 +182,7 @@ def best_offset(profile: VerticalProfile, vx: float, settle_time: float) -> tupl
 
     def worst(X):
         path = horizontal_path(X, vx, profile, settle_time)
-        return float(np.nanmax(np.abs(TorsoPaths(profile, path, path).point_mass_zmp(s))))
+        return float(np.nanmax(np.abs(point_mass_zmp(*TorsoPaths(profile, path, path).com_motion(s), profile.g))))
 
     found = minimize_scalar(worst, bounds=RANGES["touchdown_offset"], method="bounded", options={"xatol": 1e-4})
     return float(found.x), float(found.fun)

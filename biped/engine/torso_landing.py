@@ -128,16 +128,12 @@ class TorsoPaths:
             if isinstance(s, float) else self.vertical.derivative(s, order)
         return np.array([self.horizontal.derivative(s, order), vertical, self.torso.derivative(s, order)])
 
-    def point_mass_zmp(self, s) -> np.ndarray:
-        """The ZMP of the CoM's paths alone, x - xddot y / (yddot + g) (m; eq. 14 without the links'
-        rotation, dH_cm/dt = 0), at s (n,) where R_y > 0, NaN elsewhere: a closed-form screen of the
-        landing (:mod:`biped.analysis.design`); the landing's own ZMP adds -dH_cm/dt / R_y."""
+    def com_motion(self, s) -> tuple:
+        """(x, xddot, y, yddot) of the CoM's paths at s (n,), m and m/s^2, relative to the foot centre: what
+        :func:`biped.model.zmp.point_mass_zmp` screens a landing by (:mod:`biped.analysis.design`)."""
         s = np.asarray(s, dtype=float)
-        x, xdd = self.horizontal.derivative(s), self.horizontal.derivative(s, 2)
-        y, ydd = self.vertical.derivative(s), self.vertical.derivative(s, 2)
-        load = ydd + self.vertical.g
-        with np.errstate(divide="ignore", invalid="ignore"):
-            return np.where(load > 1e-6 * self.vertical.g, x - xdd * y / load, np.nan)
+        return (self.horizontal.derivative(s), self.horizontal.derivative(s, 2),
+                self.vertical.derivative(s), self.vertical.derivative(s, 2))
 
 
 def horizontal_path(x0: float, vx0: float, vertical, settle_time: float) -> PolynomialPath:

@@ -74,3 +74,14 @@ def zmp_x(q, qdd, params) -> np.ndarray:
     polygon [-l0/2, l0/2].
     """
     return zmp_abscissa(zmp_moment(q, qdd, params), ground_reaction_force(qdd, params)[:, 1])
+
+
+def point_mass_zmp(x, xdd, y, ydd, g: float) -> np.ndarray:
+    """The ZMP of the CoM's motion alone, x - xdd y / (ydd + g), m: eq. (14) with the links' rotation
+    left out (dH_cm/dt = 0), the CoM at (x, y) m from the foot centre with acceleration (xdd, ydd) m/s^2.
+    Where the load ydd + g is not positive (R_y <= 0: no ZMP) it is NaN. A closed-form screen: a motion's
+    own ZMP adds -dH_cm/dt / R_y (:func:`zmp_x`)."""
+    x, xdd, y, ydd = (np.asarray(a, dtype=float) for a in (x, xdd, y, ydd))
+    load = ydd + g
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(load > 1e-6 * g, x - xdd * y / load, np.nan)
