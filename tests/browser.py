@@ -39,6 +39,10 @@ FLAGS = [
 ]
 
 
+#: What DevTools answers a command that was sent while the page navigated away.
+NAVIGATED = "Inspected target navigated or closed"
+
+
 class BrowserError(RuntimeError):
     """Chromium did not start, a DevTools command failed, or a wait ran out."""
 
@@ -87,7 +91,14 @@ class Page:
         """Poll a JavaScript expression until it is truthy; return its value, or raise after ``timeout`` s."""
         deadline = time.monotonic() + timeout
         while True:
-            value = self.evaluate(expression)
+            try:
+                value = self.evaluate(expression)
+            except BrowserError as error:
+                # a poll that meets a navigation (a clicked link loading its page) is asked again on
+                # the new page; any other failure is the test's
+                if NAVIGATED not in str(error):
+                    raise
+                value = None
             if value:
                 return value
             if time.monotonic() > deadline:
