@@ -211,3 +211,38 @@ def test_body_and_reduced_formulations_agree_through_the_landing():
     assert body.touchdown_index == k and len(body.t) == len(reduced.t)
     assert np.max(np.abs(body.q[:k + 1] - reduced.q[:k + 1])) <= 1e-9
     assert np.max(np.abs(body.q - reduced.q)) <= 1e-7
+
+
+def test_a_flight_keeps_the_angular_momentum_it_is_given():
+    """simulate_flight's ``angular_momentum``: eq. (21) with H_cm = H0 on the right. Every sample keeps
+    H0 (angular momentum is conserved in flight), the CoM stays ballistic and the foot still follows the
+    gap polynomials to their touchdown; H0 = 0 is the paper's flight to the bit."""
+    from biped.engine.flight import simulate_flight
+    from biped.engine.landing import landing_gap
+    from biped.engine.stance import PhaseMotion
+    from biped.model.kinematics import centre_of_mass
+    from biped.model.momentum import centroidal_angular_momentum
+
+    plan = LandingPlan(touchdown_height=0.5, drop=0.25, rise=0.4, rise_time=0.8)
+    params = Parameters.configuration("config2", kappa_y=0.5).replace(dt=2e-3)
+    r = simulate(params, landing=plan)
+    k = int(np.count_nonzero(r.phase == 0)) - 1  # the takeoff sample
+    takeoff = PhaseMotion(r.t[:k + 1], r.q[:k + 1], r.qd[:k + 1], r.qdd[:k + 1])
+    gap = landing_gap(r.q[k], r.qd[k], params, plan)
+    paper, _ = simulate_flight(params, takeoff, "reduced", gap=gap)
+    again, _ = simulate_flight(params, takeoff, "reduced", gap=gap, angular_momentum=0.0)
+    assert np.array_equal(paper.q, again.q)
+    H0 = 0.4  # kg m^2/s, about what a perturbed stance leaves (a 9 % heavier torso, docs/safe-jump.md)
+    turned, _ = simulate_flight(params, takeoff, "reduced", gap=gap, angular_momentum=H0)
+    H = centroidal_angular_momentum(turned.q, turned.qd, params)
+    assert np.max(np.abs(H - H0)) < 1e-9
+    assert np.max(np.abs(centroidal_angular_momentum(paper.q, paper.qd, params))) < 1e-9
+    com = centre_of_mass(turned.q, params)
+    assert np.max(np.abs(com - centre_of_mass(paper.q, params))) < 1e-9  # the same ballistic CoM
+    offset = com - turned.q[:, :2]
+    assert np.max(np.abs(offset[:, 0] - gap.x(turned.t - turned.t[0]))) < 1e-9  # the same planned foot
+    assert abs(turned.q[-1, 11] - paper.q[-1, 11]) > 0.01  # and the body turned by it
+    with pytest.raises(ValueError, match="reduced formulation"):
+        simulate_flight(params, takeoff, "body", gap=gap, angular_momentum=H0)
+    with pytest.raises(ValueError, match="finite"):
+        simulate_flight(params, takeoff, "reduced", gap=gap, angular_momentum=float("nan"))

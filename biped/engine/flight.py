@@ -46,13 +46,24 @@ def _rate_coefficients(coefficients):
     return [k * a for k, a in enumerate(np.asarray(coefficients).tolist())][1:]
 
 
-def simulate_flight(params: Parameters, takeoff: PhaseMotion, formulation: str = "reduced", gap=None):
+def simulate_flight(params: Parameters, takeoff: PhaseMotion, formulation: str = "reduced", gap=None,
+                    angular_momentum: float = 0.0):
     """The flight from the last sample of ``takeoff`` (the stance). Returns ``(PhaseMotion, gap)``.
 
     The flight's times are absolute: t = Ts + tau. ``gap``: the gap polynomials to follow, by default
     MODEL.md's from the takeoff state (:func:`takeoff_gap`; the landing-aware flight passes its own).
+    ``angular_momentum``: the centroidal angular momentum H_cm the flight keeps, kg m^2/s (eq. 21 with
+    this right-hand side in place of 0; angular momentum is conserved in flight whatever it is). The
+    paper's is 0; a controller re-planning from a measured takeoff passes the measured one
+    (:mod:`biped.mujoco.closed_loop`). The reduced formulation only.
     """
     check_formulation(formulation)
+    H0 = float(angular_momentum)
+    if not np.isfinite(H0):
+        raise ValueError(f"angular_momentum: {angular_momentum!r} kg m^2/s must be finite")
+    if H0 != 0.0 and formulation != "reduced":
+        raise ValueError(f"angular_momentum: a flight with H_cm = {H0:g} kg m^2/s needs the reduced formulation, "
+                         f"not {formulation!r}")
     q0, qd0, t0 = takeoff.q[-1], takeoff.qd[-1], float(takeoff.t[-1])
     gap = takeoff_gap(q0, qd0, params) if gap is None else gap
     tau = flight_times(gap.Tf, params.dt)
@@ -73,14 +84,17 @@ def simulate_flight(params: Parameters, takeoff: PhaseMotion, formulation: str =
         )
         from .linear_systems import solve3, solve3_batched
 
+        def system(entries):  # eq. (21)'s right-hand side, entry 11: H_cm
+            return entries if H0 == 0.0 else (*entries[:11], H0)
+
         def rates(s, th):  # th: a list of 3 floats (integrate's floats=True)
-            w0, w1, w2, condition = solve3(scalar.flight_reduced(th, horner(rx, s), horner(ry, s), c))
+            w0, w1, w2, condition = solve3(system(scalar.flight_reduced(th, horner(rx, s), horner(ry, s), c)))
             if not condition < MAX_CONDITION:
                 raise SingularSystemError("flight", t0 + s, condition, formulation)
             return [w0, w1, w2]
 
         theta = integrate_phase(rates, tau, q0[[5, 8, 11]], "flight", t_offset=t0, floats=True)
-        theta_d, condition = solve3_batched(batched.flight_reduced(theta.T, gx_d, gy_d, c))
+        theta_d, condition = solve3_batched(system(batched.flight_reduced(theta.T, gx_d, gy_d, c)))
         check_conditions(condition, t0 + tau, "flight", formulation)
         theta_dd, condition = solve3_batched(batched.flight_reduced_acceleration(theta.T, theta_d.T, gx_dd, gy_dd, c))
         check_conditions(condition, t0 + tau, "flight", formulation)

@@ -1,12 +1,25 @@
 """Closed-loop landing in MuJoCo: the controller re-plans from what it measures, not from the plan.
 
-The controller does not know the perturbation (:mod:`biped.mujoco.campaign`). It runs the planned stance
-with feed-forward plus joint PD tracking (:data:`biped.mujoco.replay.TRACKING`), then
+The controller does not know the perturbation (:mod:`biped.mujoco.campaign`). What it knows is the
+plan's model and what a robot's sensors give: its joint angles and rates, its links' poses, the foot's
+contact and the floor force under it.
+
+0. **Before the jump it weighs itself** (:func:`weigh`): standing still on its foot, the mean vertical
+   floor force over g. The difference from the model's mass is put on the torso, its inertia scaled
+   with it (:func:`estimated_parameters`): the controller's model from then on, for every re-plan, its
+   feed-forward torques and the hold's static torques. (A robot carrying an unknown payload does the
+   same; the campaign's torso mass error is of this kind.)
+
+It runs the planned stance with feed-forward plus joint PD tracking (:data:`biped.mujoco.replay.TRACKING`),
+then
 
 1. **at the plan's takeoff time** it reads MuJoCo's state (body coordinates and rates, MODEL.md's order)
    and re-plans the flight from it: the landing-aware gap polynomials of the measured takeoff state
    (:func:`biped.engine.landing.landing_gap`: where the foot lands, the capture gap of the measured CoM
-   velocity, or with a torso-pitch plan, ``LandingPlan(torso=...)``, the plan's touchdown offset), the flight integrated from the measured angles (:func:`biped.engine.flight.simulate_flight`);
+   velocity, or with a torso-pitch plan, ``LandingPlan(torso=...)``, the plan's touchdown offset), the
+   flight integrated from the measured angles **with the measured centroidal angular momentum**
+   (:func:`biped.engine.flight.simulate_flight`'s ``angular_momentum``: a perturbed stance takes off
+   turning, and a flight planned with H_cm = 0 would put the foot where the turning body does not);
 2. **at the measured touchdown** (the foot touching the floor again after it lifted, early or late against
    the plan when the landing floor is higher or lower: ``floor_shift`` as in
    :func:`biped.mujoco.replay.replay`) it re-solves the landing from the measured angles and
@@ -14,16 +27,26 @@ with feed-forward plus joint PD tracking (:data:`biped.mujoco.replay.TRACKING`),
    which re-solves its drop by Brent's method so that the CoM comes to rest over the foot; a torso-pitch
    plan instead prescribes the CoM's and torso's paths from the measured state to rest, with no
    root-finding, and fails only if its ZMP would leave the foot, :mod:`biped.engine.torso_landing`);
-3. then holds the landing's final posture, as :func:`biped.mujoco.replay.landing` does.
+3. then holds the landing's final posture, as :func:`biped.mujoco.replay.landing` does;
+4. **with the foot flat** (landing and hold) a balance term leans the ankle's reference by
+   ``balance`` x the capture point's offset from the foot centre (:func:`capture_offset`, :data:`BALANCE`):
+   the shank tilts towards where the CoM would come to rest, so a CoM drifting back over the heel is
+   brought forward (the joint tracking alone holds the joint angles, not the CoM over the foot).
 
 Feed-forward torques come from inverse dynamics of the re-planned motion
 (:func:`biped.analysis.inverse_dynamics.joint_loads`); every joint torque saturates at ``torque_limit``
 (N m). Before the measured touchdown of a late floor, the flight plan's last posture is held by the PD
 loop. The robot's fall or standing is judged from MuJoCo's state by the same rules as
 :func:`biped.mujoco.replay.landing` (:func:`biped.mujoco.replay.fallen`).
+
+What each part gives, on ``safe_jump_far``'s 20-trial campaign (docs/safe-jump.md): the re-plans alone
+12 of 20 stand; with the weighing, the measured angular momentum and the balance term 20 of 20 (39 of
+the next 40 seeds).
 """
 
 from __future__ import annotations
+
+import math
 
 import mujoco
 import numpy as np
@@ -34,6 +57,7 @@ from ..engine.landing import LandingPlan, landing_gap, simulate_landing
 from ..engine.stance import PhaseMotion
 from ..engine.trajectory import FLIGHT, LANDING, STANCE, Trajectory
 from ..errors import JumpError
+from ..model.momentum import centroidal_angular_momentum
 from .mjcf import body_state, build, generalized, set_servo_gains
 from .replay import (
     HOLD,
@@ -57,6 +81,14 @@ from .replay import (
 )
 
 
+#: The balance gain, rad per m of capture-point offset (:func:`capture_offset`): how far the ankle's
+#: reference leans the shank towards the capture point with the foot flat (landing and hold). Campaigns
+#: of safe_jump_far stand 20 of 20 at 2, 4 and 8 (docs/safe-jump.md).
+BALANCE = 4.0
+#: The pendulum height below which :func:`capture_offset` takes this one, m (a CoM at the ankle).
+MIN_PENDULUM_HEIGHT = 0.05
+
+
 def _plan_arrays(trajectory: Trajectory):
     loads = joint_loads(trajectory)
     return (np.asarray(trajectory.t), generalized(trajectory.q), generalized(trajectory.qd), loads.torque,
@@ -75,17 +107,71 @@ def _compose(params, gap, parts, landing_info=None) -> Trajectory:
                       landing_info=landing_info)
 
 
+def capture_offset(q, qd, params) -> float:
+    """The capture point's offset from the foot centre, m: xi = x + xdot / omega, omega = sqrt(g / y), with
+    (x, y) the CoM minus the foot centre and xdot its velocity, from body coordinates q, qd (12,) and the
+    controller's masses ``params``. A linear inverted pendulum on the foot comes to rest over it when
+    xi = 0; xi < 0: it would fall back over the heel."""
+    m = np.asarray(params.masses, dtype=float)
+    x = float(m @ q[[0, 3, 6, 9]]) / params.total_mass - float(q[0])
+    y = float(m @ q[[1, 4, 7, 10]]) / params.total_mass - float(q[1])
+    xdot = float(m @ qd[[0, 3, 6, 9]]) / params.total_mass - float(qd[0])
+    return x + xdot / math.sqrt(params.g / max(y, MIN_PENDULUM_HEIGHT))
+
+
+def weigh(robot, qpos, feedforward, hold: Gains = HOLD, settle: float = 1.0, window: float = 0.2) -> float:
+    """The robot's mass (kg) as its foot's force sensor reads it: standing still on the floor before the
+    jump in posture ``qpos`` (6,; one with its CoM over the foot, such as the landing's final one), held
+    by the posture servos with the ``feedforward`` torques (3,) N m of the controller's model, the mean
+    vertical floor force over the last ``window`` s of ``settle`` s, over g. On a copy of the world
+    (``robot``'s model compiled again), so the jump's own model and state are untouched."""
+    scale = build(robot.params, mu=robot.mu)
+    set_servo_gains(scale, hold.kp_support, hold.kd_support)
+    scale.model.opt.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    scale.model.opt.timestep = HOLD_STEP
+    d = scale.data()
+    _preload(scale, d, qpos, feedforward, 0.0)
+    d.ctrl[3:] = qpos[3:]
+    readings = []
+    steps = int(round(settle / HOLD_STEP))
+    for k in range(steps):
+        mujoco.mj_step(scale.model, d)
+        if k >= steps - int(round(window / HOLD_STEP)):
+            mujoco.mj_forward(scale.model, d)
+            grf, _, flat, others, _ = _contact_state(scale, d)
+            if not flat or others:
+                raise ValueError("weighing: the robot did not stand still on its foot in the posture given")
+            readings.append(grf[1])
+    return float(np.mean(readings)) / robot.params.g
+
+
+def estimated_parameters(params, mass: float):
+    """The controller's model of a robot that weighed ``mass`` (kg): the difference from ``params``'
+    total mass put on the torso (the payload link), its inertia scaled with its mass (a uniform bar,
+    I3 = m3 l3^2 / 12). Raises ValueError if the torso would weigh nothing."""
+    torso = params.m3 + mass - params.total_mass
+    if not (np.isfinite(torso) and torso > 0):
+        raise ValueError(f"weighed mass: {mass!r} kg leaves the torso {torso!r} kg; the legs alone weigh "
+                         f"{params.total_mass - params.m3:g} kg")
+    return params.replace(m3=torso, I3=params.I3 * torso / params.m3)
+
+
 def closed_loop_landing(trajectory: Trajectory, plan: LandingPlan, *, torque_limit=None, feedback: Gains = TRACKING,
                         hold_time: float = HOLD_TIME, hold: Gains = HOLD, torso_mass_factor: float = 1.0,
                         initial_angle_error=(0.0, 0.0, 0.0), delay: float = 0.0, mu: float | None = None,
-                        floor_shift: float = 0.0) -> tuple[Landing, dict]:
+                        floor_shift: float = 0.0, balance: float = BALANCE, weighed: bool = True) -> tuple[Landing, dict]:
     """The jump ``trajectory`` (a landing-aware one, planned with ``plan``) in MuJoCo with the closed loop
     of the module docstring, under the perturbations given (as :func:`biped.mujoco.replay.replay`'s).
+
+    ``balance``: the balance gain, rad/m (0: none); ``weighed``: weigh the robot first (False: the
+    controller's model is the plan's).
 
     Returns the :class:`biped.mujoco.replay.Landing` and what the controller re-planned: ``takeoff_replan``
     and ``touchdown_replan`` (bool), ``foot_x`` (m, where the re-planned landing put the foot),
     ``replan_error`` (the message of a re-plan the model could not make: a flight not re-planned keeps
-    the plan's; a landing not re-solved follows the plan's landing from the measured touchdown on).
+    the plan's; a landing not re-solved follows the plan's landing from the measured touchdown on),
+    ``weighed_mass`` (kg, or None) and ``takeoff_angular_momentum`` (kg m^2/s, the measured H_cm the
+    re-planned flight keeps).
     """
     params = trajectory.params
     model_params = params.replace(m3=params.m3 * torso_mass_factor, I3=params.I3 * torso_mass_factor)
@@ -97,12 +183,21 @@ def closed_loop_landing(trajectory: Trajectory, plan: LandingPlan, *, torque_lim
     start_q = trajectory.q[0].copy()
     start_q[[5, 8, 11]] += np.asarray(initial_angle_error, dtype=float)
     start = generalized(start_q)[0]
-    resting = static_torques(robot, start)
+    # the controller's model: the plan's, or with the mass the foot's sensor weighs before the jump
+    if weighed:
+        posture = generalized(trajectory.q[-1])[0]
+        info_mass = weigh(robot, posture, static_torques(build(params), posture))
+        plan_params = estimated_parameters(params, info_mass)
+    else:
+        info_mass, plan_params = None, params
+    controller = build(plan_params, **({} if mu is None else {"mu": mu}))  # its static torques: the model's
+    resting = static_torques(controller, start)
     first = _phase_aware_interpolation(t_plan, tau_plan, phase_plan, [0.0])[0] if delay == 0 else resting
     _preload(robot, d, start, first, trajectory.grf[0, 1] if delay == 0 else params.total_mass * params.g)
 
     log = {k: [] for k in ("t", "q", "qd", "torque", "grf", "cop", "foot", "other", "torso")}
-    info = {"takeoff_replan": False, "touchdown_replan": False, "foot_x": None, "replan_error": None}
+    info = {"takeoff_replan": False, "touchdown_replan": False, "foot_x": None, "replan_error": None,
+            "weighed_mass": info_mass, "takeoff_angular_momentum": None}
     issued = []
     takeoff_k = int(np.count_nonzero(phase_plan == STANCE)) - 1
     stance = PhaseMotion(trajectory.t[:takeoff_k + 1], trajectory.q[:takeoff_k + 1], trajectory.qd[:takeoff_k + 1],
@@ -130,9 +225,11 @@ def closed_loop_landing(trajectory: Trajectory, plan: LandingPlan, *, torque_lim
         if stage == "plan" and k == takeoff_k:
             try:
                 measured = PhaseMotion(np.array([t]), q_now[None], qd_now[None], np.zeros((1, 12)))
-                gap = landing_gap(q_now, qd_now, params, plan)
-                flight_motion, gap = simulate_flight(params, measured, "reduced", gap=gap)
-                new = _compose(params, gap, [(stance, STANCE), (flight_motion, FLIGHT)])
+                gap = landing_gap(q_now, qd_now, plan_params, plan)
+                spin = float(centroidal_angular_momentum(q_now, qd_now, plan_params)[0])
+                flight_motion, gap = simulate_flight(plan_params, measured, "reduced", gap=gap, angular_momentum=spin)
+                info["takeoff_angular_momentum"] = spin
+                new = _compose(plan_params, gap, [(stance, STANCE), (flight_motion, FLIGHT)])
                 t_plan, qpos_plan, qvel_plan, tau_plan, phase_plan = _plan_arrays(new)
                 info["takeoff_replan"] = True
             except (JumpError, ValueError) as error:
@@ -142,8 +239,8 @@ def closed_loop_landing(trajectory: Trajectory, plan: LandingPlan, *, torque_lim
             landed_at = k
             try:
                 measured = PhaseMotion(np.array([t]), q_now[None], qd_now[None], np.zeros((1, 12)))
-                land = simulate_landing(params, measured, plan)
-                new = _compose(params, trajectory.gap, [(stance, STANCE),
+                land = simulate_landing(plan_params, measured, plan)
+                new = _compose(plan_params, trajectory.gap, [(stance, STANCE),
                                (PhaseMotion(np.array([stance.t[-1], t]), np.array([stance.q[-1], q_now]),
                                             np.array([stance.qd[-1], qd_now]), np.zeros((2, 12))), FLIGHT),
                                (land.motion, LANDING)], landing_info=land)
@@ -168,21 +265,27 @@ def closed_loop_landing(trajectory: Trajectory, plan: LandingPlan, *, torque_lim
         if stage == "hold" and plan_end_index is None:
             plan_end_index = len(log["t"])
             final = qpos_plan[-1].copy()
-            hold_ff = static_torques(robot, final)
+            hold_ff = static_torques(controller, final)
             set_servo_gains(robot, hold.kp_support, hold.kd_support)
             model.opt.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
             d.ctrl[3:] = final[3:]
             hold_until = t + hold_time
+        # the balance term: the ankle's reference leans the shank towards the capture point
+        lean = balance * capture_offset(q_now, qd_now, plan_params) if balance and stage in ("landing", "hold") and flat \
+            else 0.0
         if stage == "hold":
             command = hold_ff
             step = HOLD_STEP
             steered = float(np.sum(final[2:6]))
+            d.ctrl[3] = final[3] + lean
         else:
             step = float(t_plan[after[0]] - t) if in_plan else params.dt
             mid = t + step / 2
             ff = _phase_aware_interpolation(t_plan, tau_plan, phase_plan, [mid])[0] if in_plan else tau_plan[-1]
             j = max(0, int(after[0]) - 1) if in_plan else len(t_plan) - 1  # the plan's sample at this time
-            command = ff + feedback.torques(qpos_plan[j], qvel_plan[j], d.qpos, d.qvel, flight=not flat)
+            reference = qpos_plan[j].copy()
+            reference[3] += lean
+            command = ff + feedback.torques(reference, qvel_plan[j], d.qpos, d.qvel, flight=not flat)
             steered = float(np.sum(qpos_plan[j, 2:6]))  # the torso angle phi3 of the plan's sample
             if delay > 0:
                 issued.append((t, command))
