@@ -158,6 +158,9 @@ def test_the_capture_offset_is_the_pendulums_resting_point():
     # translation invariant: the foot moved, the same offset
     moved = body_coordinates(theta, foot + [1.0, 0.0], p)[0]
     assert capture_offset(moved, qd, p) == pytest.approx(capture_offset(q, qd, p), abs=1e-12)
+    # a plan's samples at once (the closed loop's reference), as one by one
+    both = capture_offset(np.stack([q, moved]), np.stack([np.zeros(12), qd]), p)
+    assert both.shape == (2,) and both[0] == pytest.approx(still) and both[1] == pytest.approx(capture_offset(q, qd, p))
 
 
 def test_the_closed_loop_weighs_a_heavy_torso_and_flies_with_the_angular_momentum_it_measured(landing_jump):

@@ -29,9 +29,11 @@ then
    root-finding, and fails only if its ZMP would leave the foot, :mod:`biped.engine.torso_landing`);
 3. then holds the landing's final posture, as :func:`biped.mujoco.replay.landing` does;
 4. **with the foot flat** (landing and hold) a balance term leans the ankle's reference by
-   ``balance`` x the capture point's offset from the foot centre (:func:`capture_offset`, :data:`BALANCE`):
-   the shank tilts towards where the CoM would come to rest, so a CoM drifting back over the heel is
-   brought forward (the joint tracking alone holds the joint angles, not the CoM over the foot).
+   ``balance`` x the capture point's error: its measured offset from the foot centre
+   (:func:`capture_offset`, :data:`BALANCE`) less the plan's at that sample (in the hold, the plan's
+   last, at rest over the foot). The shank tilts towards where the CoM would come to rest, so a CoM
+   drifting back over the heel is brought forward (the joint tracking alone holds the joint angles, not
+   the CoM over the foot); on the plan the term is zero.
 
 Feed-forward torques come from inverse dynamics of the re-planned motion
 (:func:`biped.analysis.inverse_dynamics.joint_loads`); every joint torque saturates at ``torque_limit``
@@ -81,8 +83,8 @@ from .replay import (
 )
 
 
-#: The balance gain, rad per m of capture-point offset (:func:`capture_offset`): how far the ankle's
-#: reference leans the shank towards the capture point with the foot flat (landing and hold). Campaigns
+#: The balance gain, rad per m of capture-point error (:func:`capture_offset`, measured less planned): how
+#: far the ankle's reference leans the shank towards the capture point with the foot flat (landing and hold). Campaigns
 #: of safe_jump_far stand 20 of 20 at 2, 4 and 8 (docs/safe-jump.md).
 BALANCE = 4.0
 #: The pendulum height below which :func:`capture_offset` takes this one, m (a CoM at the ankle).
@@ -90,9 +92,10 @@ MIN_PENDULUM_HEIGHT = 0.05
 
 
 def _plan_arrays(trajectory: Trajectory):
+    """(t, qpos, qvel, feed-forward torque, phase, capture offset) of a plan, sample by sample."""
     loads = joint_loads(trajectory)
     return (np.asarray(trajectory.t), generalized(trajectory.q), generalized(trajectory.qd), loads.torque,
-            np.asarray(trajectory.phase))
+            np.asarray(trajectory.phase), capture_offset(trajectory.q, trajectory.qd, trajectory.params))
 
 
 def _compose(params, gap, parts, landing_info=None) -> Trajectory:
@@ -107,16 +110,18 @@ def _compose(params, gap, parts, landing_info=None) -> Trajectory:
                       landing_info=landing_info)
 
 
-def capture_offset(q, qd, params) -> float:
+def capture_offset(q, qd, params):
     """The capture point's offset from the foot centre, m: xi = x + xdot / omega, omega = sqrt(g / y), with
-    (x, y) the CoM minus the foot centre and xdot its velocity, from body coordinates q, qd (12,) and the
-    controller's masses ``params``. A linear inverted pendulum on the foot comes to rest over it when
-    xi = 0; xi < 0: it would fall back over the heel."""
-    m = np.asarray(params.masses, dtype=float)
-    x = float(m @ q[[0, 3, 6, 9]]) / params.total_mass - float(q[0])
-    y = float(m @ q[[1, 4, 7, 10]]) / params.total_mass - float(q[1])
-    xdot = float(m @ qd[[0, 3, 6, 9]]) / params.total_mass - float(qd[0])
-    return x + xdot / math.sqrt(params.g / max(y, MIN_PENDULUM_HEIGHT))
+    (x, y) the CoM minus the foot centre and xdot its velocity against the foot's, from body coordinates
+    q, qd ((12,) or (N, 12)) and the controller's masses ``params``; a float or (N,). A linear inverted
+    pendulum on the foot comes to rest over it when xi = 0; xi < 0: it would fall back over the heel."""
+    m = np.asarray(params.masses, dtype=float) / params.total_mass
+    q, qd = np.asarray(q, dtype=float), np.asarray(qd, dtype=float)
+    x = q[..., [0, 3, 6, 9]] @ m - q[..., 0]
+    y = q[..., [1, 4, 7, 10]] @ m - q[..., 1]
+    xdot = qd[..., [0, 3, 6, 9]] @ m - qd[..., 0]
+    xi = x + xdot / np.sqrt(params.g / np.maximum(y, MIN_PENDULUM_HEIGHT))
+    return float(xi) if np.ndim(xi) == 0 else xi
 
 
 def weigh(robot, qpos, feedforward, hold: Gains = HOLD, settle: float = 1.0, window: float = 0.2) -> float:
@@ -159,12 +164,15 @@ def estimated_parameters(params, mass: float):
 def closed_loop_landing(trajectory: Trajectory, plan: LandingPlan, *, torque_limit=None, feedback: Gains = TRACKING,
                         hold_time: float = HOLD_TIME, hold: Gains = HOLD, torso_mass_factor: float = 1.0,
                         initial_angle_error=(0.0, 0.0, 0.0), delay: float = 0.0, mu: float | None = None,
-                        floor_shift: float = 0.0, balance: float = BALANCE, weighed: bool = True) -> tuple[Landing, dict]:
+                        floor_shift: float = 0.0, balance: float = BALANCE, weighed: bool = True,
+                        measured_momentum: bool = True) -> tuple[Landing, dict]:
     """The jump ``trajectory`` (a landing-aware one, planned with ``plan``) in MuJoCo with the closed loop
     of the module docstring, under the perturbations given (as :func:`biped.mujoco.replay.replay`'s).
 
     ``balance``: the balance gain, rad/m (0: none); ``weighed``: weigh the robot first (False: the
-    controller's model is the plan's).
+    controller's model is the plan's); ``measured_momentum``: the re-planned flight keeps the measured
+    H_cm (False: H_cm = 0, the paper's flight). The three are the module docstring's additions 0, 1 and 4,
+    each switchable to measure what it gives (docs/safe-jump.md).
 
     Returns the :class:`biped.mujoco.replay.Landing` and what the controller re-planned: ``takeoff_replan``
     and ``touchdown_replan`` (bool), ``foot_x`` (m, where the re-planned landing put the foot),
@@ -178,7 +186,7 @@ def closed_loop_landing(trajectory: Trajectory, plan: LandingPlan, *, torque_lim
     robot = build(model_params, **({} if mu is None else {"mu": mu}))
     model, d = robot.model, robot.data()
     limit = None if torque_limit is None else np.asarray(torque_limit, dtype=float)
-    t_plan, qpos_plan, qvel_plan, tau_plan, phase_plan = _plan_arrays(trajectory)
+    t_plan, qpos_plan, qvel_plan, tau_plan, phase_plan, xi_plan = _plan_arrays(trajectory)
 
     start_q = trajectory.q[0].copy()
     start_q[[5, 8, 11]] += np.asarray(initial_angle_error, dtype=float)
@@ -226,11 +234,11 @@ def closed_loop_landing(trajectory: Trajectory, plan: LandingPlan, *, torque_lim
             try:
                 measured = PhaseMotion(np.array([t]), q_now[None], qd_now[None], np.zeros((1, 12)))
                 gap = landing_gap(q_now, qd_now, plan_params, plan)
-                spin = float(centroidal_angular_momentum(q_now, qd_now, plan_params)[0])
+                spin = float(centroidal_angular_momentum(q_now, qd_now, plan_params)[0]) if measured_momentum else 0.0
                 flight_motion, gap = simulate_flight(plan_params, measured, "reduced", gap=gap, angular_momentum=spin)
                 info["takeoff_angular_momentum"] = spin
                 new = _compose(plan_params, gap, [(stance, STANCE), (flight_motion, FLIGHT)])
-                t_plan, qpos_plan, qvel_plan, tau_plan, phase_plan = _plan_arrays(new)
+                t_plan, qpos_plan, qvel_plan, tau_plan, phase_plan, xi_plan = _plan_arrays(new)
                 info["takeoff_replan"] = True
             except (JumpError, ValueError) as error:
                 info["replan_error"] = str(error)
@@ -244,18 +252,19 @@ def closed_loop_landing(trajectory: Trajectory, plan: LandingPlan, *, torque_lim
                                (PhaseMotion(np.array([stance.t[-1], t]), np.array([stance.q[-1], q_now]),
                                             np.array([stance.qd[-1], qd_now]), np.zeros((2, 12))), FLIGHT),
                                (land.motion, LANDING)], landing_info=land)
-                lt, lq, lqd, ltau, lph = _plan_arrays(new)
+                lt, lq, lqd, ltau, lph, lxi = _plan_arrays(new)
                 keep = lt >= t - 1e-12
-                t_plan, qpos_plan, qvel_plan, tau_plan, phase_plan = lt[keep], lq[keep], lqd[keep], ltau[keep], lph[keep]
+                t_plan, qpos_plan, qvel_plan, tau_plan, phase_plan, xi_plan = (lt[keep], lq[keep], lqd[keep], ltau[keep],
+                                                                               lph[keep], lxi[keep])
                 info["touchdown_replan"], info["foot_x"] = True, land.foot_x
             except (JumpError, ValueError) as error:
                 # no landing from the measured state: the original plan's landing, from now
                 info["replan_error"] = str(error)
-                ot, oq, oqd, otau, oph = _plan_arrays(trajectory)
+                ot, oq, oqd, otau, oph, oxi = _plan_arrays(trajectory)
                 keep = np.arange(len(ot)) >= trajectory.touchdown_index
                 shift = t - float(ot[trajectory.touchdown_index])
-                t_plan, qpos_plan, qvel_plan, tau_plan, phase_plan = (ot[keep] + shift, oq[keep], oqd[keep],
-                                                                      otau[keep], oph[keep])
+                t_plan, qpos_plan, qvel_plan, tau_plan, phase_plan, xi_plan = (ot[keep] + shift, oq[keep], oqd[keep],
+                                                                               otau[keep], oph[keep], oxi[keep])
             stage = "landing"
         # the command: the current plan at this time (its last sample past its end), or the hold
         after = np.flatnonzero(t_plan > t + 1e-12)
@@ -270,9 +279,12 @@ def closed_loop_landing(trajectory: Trajectory, plan: LandingPlan, *, torque_lim
             model.opt.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
             d.ctrl[3:] = final[3:]
             hold_until = t + hold_time
-        # the balance term: the ankle's reference leans the shank towards the capture point
-        lean = balance * capture_offset(q_now, qd_now, plan_params) if balance and stage in ("landing", "hold") and flat \
-            else 0.0
+        # the plan's sample at this time (its last past its end)
+        j = max(0, int(after[0]) - 1) if in_plan else len(t_plan) - 1
+        # the balance term: the ankle's reference leans the shank by the capture point's error against the
+        # plan's (in the hold, against the plan's last: at rest over the foot)
+        lean = balance * (capture_offset(q_now, qd_now, plan_params) - xi_plan[j]) \
+            if balance and stage in ("landing", "hold") and flat else 0.0
         if stage == "hold":
             command = hold_ff
             step = HOLD_STEP
@@ -282,7 +294,6 @@ def closed_loop_landing(trajectory: Trajectory, plan: LandingPlan, *, torque_lim
             step = float(t_plan[after[0]] - t) if in_plan else params.dt
             mid = t + step / 2
             ff = _phase_aware_interpolation(t_plan, tau_plan, phase_plan, [mid])[0] if in_plan else tau_plan[-1]
-            j = max(0, int(after[0]) - 1) if in_plan else len(t_plan) - 1  # the plan's sample at this time
             reference = qpos_plan[j].copy()
             reference[3] += lean
             command = ff + feedback.torques(reference, qvel_plan[j], d.qpos, d.qvel, flight=not flat)
