@@ -41,9 +41,9 @@ Feed-forward torques come from inverse dynamics of the re-planned motion
 loop. The robot's fall or standing is judged from MuJoCo's state by the same rules as
 :func:`biped.mujoco.replay.landing` (:func:`biped.mujoco.replay.fallen`).
 
-What each part gives, on ``safe_jump_far``'s 20-trial campaign (docs/safe-jump.md): the re-plans alone
-12 of 20 stand; with the weighing, the measured angular momentum and the balance term 20 of 20 (39 of
-the next 40 seeds).
+What each part gives, on ``safe_jump_far``'s 20-trial campaign (docs/safe-jump.md, a table of all eight
+combinations): the re-plans alone, 8 of 20 stand; with the weighing, the measured angular momentum and
+the balance term, 20 of 20.
 """
 
 from __future__ import annotations
