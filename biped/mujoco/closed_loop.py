@@ -48,8 +48,6 @@ the balance term, 20 of 20.
 
 from __future__ import annotations
 
-import math
-
 import mujoco
 import numpy as np
 
