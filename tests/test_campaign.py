@@ -180,3 +180,48 @@ def test_the_closed_loop_weighs_a_heavy_torso_and_flies_with_the_angular_momentu
     assert np.ptp(H) < 0.05 * max(1.0, np.max(np.abs(H)))
     assert abs(info["takeoff_angular_momentum"] - np.mean(H)) < 0.1  # kg m^2/s; the weighed model's estimate
     assert landed.stands
+
+
+def test_the_foot_placement_keeps_the_ankle_where_the_plan_has_it_seen_from_the_com():
+    """placement_reference: with the torso where the plan has it, the plan's own reference; with the torso
+    turned, shank and thigh angles that put the ankle at the plan's place against the CoM, the knee bent
+    the same way."""
+    from biped.model.kinematics import com_offset
+    from biped.mujoco.closed_loop import placement_reference
+
+    p = Parameters.configuration(1)
+    plan = np.array([0.3, 0.4, 0.05, 1.1, 1.2, -0.7])  # MuJoCo's qpos: foot x, y, pitch, ankle, knee, hip
+    assert np.allclose(placement_reference(plan, plan, p), plan, atol=1e-12)
+    for turn in (-0.15, 0.1):
+        now = plan.copy()
+        now[5] += turn  # the torso turned by `turn`, the other joints as planned
+        out = placement_reference(plan, now, p)
+        phi_plan, phi_out = np.cumsum(plan[2:6]), np.cumsum(out[2:6])
+        phi_out[3] = np.cumsum(now[2:6])[3]  # the torso stays where it is
+        assert np.allclose(com_offset(phi_out[1:], p), com_offset(phi_plan[1:], p), atol=1e-12)
+        assert abs(phi_out[3] - phi_plan[3] - turn) < 1e-12 and np.sign(out[4]) == np.sign(plan[4])
+        assert np.allclose(out[:3], plan[:3])  # the foot's references unchanged
+    unreachable = plan.copy()
+    unreachable[4] = 0.0  # the leg straight: the arm cannot reach farther when the torso turns away
+    now = unreachable.copy()
+    now[5] += np.pi
+    assert np.allclose(placement_reference(unreachable, now, p), unreachable)
+
+
+def test_without_a_plan_the_closed_loop_keeps_the_plans_clock(landing_jump):
+    """A jump with no landing plan to re-plan by (the collocation optimum's case): nothing is re-planned,
+    the robot weighs itself, and an early touchdown (the landing floor 1 cm higher) keeps the plan's
+    clock: every sample up to the plan's end is one of the plan's times. It stands, as measured."""
+    from biped.mujoco.closed_loop import closed_loop_landing
+
+    for shift in (0.0, 0.01):
+        landed, info = closed_loop_landing(landing_jump, None, torque_limit=[80.0, 600.0, 400.0],
+                                           feedback=LANDING_TRACKING, floor_shift=shift)
+        assert not info["takeoff_replan"] and not info["touchdown_replan"] and info["replan_error"] is None
+        assert abs(info["weighed_mass"] - landing_jump.params.total_mass) < 0.05
+        run = landed.run
+        assert np.allclose(run.t[:run.plan_end + 1], landing_jump.t[:run.plan_end + 1], rtol=0, atol=1e-9)
+        assert landed.stands
+    assert run.t[landed.touchdown] < landing_jump.t[landing_jump.touchdown_index] - 0.01  # early, by the floor
+    campaign = cp.campaign(landing_jump, 1, closed_loop=True)
+    assert "replan" in campaign[0] and not campaign[0]["replan"]["takeoff_replan"]

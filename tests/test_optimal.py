@@ -135,6 +135,19 @@ def test_bad_input_names_the_parameter():
         op.Problem(grading=(1.0, 0.0, 1.0))
     with pytest.raises(ValueError, match="check_points"):
         op.Problem(check_points=(0.5,))
+    for bad in (-0.01, math.nan):
+        with pytest.raises(ValueError, match="rest_offset"):
+            op.Problem(rest_offset=bad)
+    with pytest.raises(ValueError, match="friction"):
+        op.Margins(friction=0.0)
+    with pytest.raises(ValueError, match="support"):
+        op.Margins(support=-0.1)
+    # refused before anything is built: friction above the checks' mu is no margin, and a rest the ZMP
+    # margin does not allow
+    with pytest.raises(ValueError, match="friction: 1.5 is above the checks' mu"):
+        op.solve(PARAMS, op.Problem(margins=op.Margins(friction=1.5)), _rest_guess())
+    with pytest.raises(ValueError, match="rest_offset: 0.07 m is not inside the foot's 0.05 m"):
+        op.solve(PARAMS, op.Problem(margins=op.ROBUST, rest_offset=0.07), _rest_guess())
 
 
 def test_h1_limits_are_the_h1_preset():
@@ -234,6 +247,14 @@ def test_optimal_notebook_writes_its_record(smoke_reports):
         data = np.load(data_file)
         assert set(data.files) >= {"t", "q", "qd", "phase", "torque", "grf"}
         assert np.all(np.diff(data["t"]) > 0) and np.max(np.diff(data["t"])) <= PARAMS.dt + 1e-12
+        rest = record["problem"]["rest_offset"]
+        if rest is not None:  # starts and ends static, the CoM within rest_offset of the foot centre
+            from biped.model.kinematics import centre_of_mass
+
+            com = centre_of_mass(data["q"][[0, -1]], PARAMS)[:, 0] - data["q"][[0, -1], 0]
+            assert np.all(np.abs(com) <= rest + 1e-6)
+            weight = PARAMS.total_mass * PARAMS.g
+            assert abs(data["grf"][0, 1] - weight) < 1e-3 * weight and abs(data["grf"][-1, 1] - weight) < 1e-3 * weight
     else:
         assert "checks" not in record and not data_file.exists()
 

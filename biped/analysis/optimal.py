@@ -112,21 +112,50 @@ class Margins:
     zmp : m, the ZMP is kept ``zmp`` inside the foot's ends (2 mm left it by 0.3 mm between points
         of a 32 ms stance interval).
     angle : rad, the knee and hip flexion are kept ``angle`` inside their ranges.
+    friction : the friction coefficient the design may use (None: the limits' ``mu``); the cone is then
+        |R_x| <= (1 - fraction) friction R_y. Lower than the checks' mu, it plans for a floor more
+        slippery than the one the checks assume (:data:`ROBUST`: the campaign's lowest, 0.6).
+    support : m g, the foot stays loaded with at least this vertical force at the support's nodes and
+        midpoints, but for the stance's last interval (where it unloads for takeoff) and the landing's
+        first (where it loads): a stance that all but lifts its foot in a countermovement (0.05 m g for
+        0.1 s) lifts it in MuJoCo under a 2 ms actuation delay.
     """
 
     fraction: float = 0.02
     length: float = 0.002
     zmp: float = 0.005
     angle: float = 0.01
+    friction: float | None = None
+    support: float = 0.0
 
     def __post_init__(self):
-        for name in ("fraction", "length", "zmp", "angle"):
-            value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and 0 <= value < 0.5):
-                raise ValueError(f"{name}: {value!r} must be a number in [0, 0.5)")
+        for name in ("fraction", "length", "zmp", "angle", "support"):
+            value, top = getattr(self, name), 1.0 if name == "support" else 0.5
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and 0 <= value < top):
+                raise ValueError(f"{name}: {value!r} must be a number in [0, {top:g})")
+        if self.friction is not None and not (isinstance(self.friction, (int, float)) and math.isfinite(self.friction)
+                                              and self.friction > 0):
+            raise ValueError(f"friction: {self.friction!r} must be None or a positive friction coefficient")
+
+    def mu(self, limits: CheckLimits) -> float:
+        """The friction coefficient the design uses under ``limits``; ValueError if above the checks'."""
+        if self.friction is None:
+            return limits.mu
+        if self.friction > limits.mu:
+            raise ValueError(f"friction: {self.friction!r} is above the checks' mu {limits.mu!r}: not a margin")
+        return float(self.friction)
 
     def as_dict(self) -> dict:
         return asdict(self)
+
+
+#: The margins a feedback controller needs when the robot is perturbed (MuJoCo's campaign,
+#: :mod:`biped.mujoco.campaign`): a tenth of every torque, speed and power left for the feedback, the
+#: centre of pressure 5 cm inside the foot's ends (half the foot is room for balance), friction of the
+#: campaign's most slippery floor, and the foot loaded with half the weight until it pushes off. With the
+#: default margins MuJoCo's perturbed stance tipped on the foot's edge, slipped, or lifted the foot in a
+#: countermovement; with these the farthest jump's campaign stands 16 of 20 (docs/optimal.md).
+ROBUST = Margins(fraction=0.1, zmp=0.05, friction=0.6, support=0.5)
 
 
 # -- the equations of motion, from the derivation --------------------------------------------------
@@ -214,6 +243,11 @@ class Problem:
         are held within this: the resampled flight obeys its equations between the collocation points.
     contact_points : more check points in the stance's last interval (and, mirrored, the landing's
         first), where R and M_z reach zero and the friction and ZMP ratios are sensitive.
+    rest_offset : m, the jump starts and the landing ends at rest, static, with the CoM within this of
+        the foot centre (None: the start at rest anywhere over the foot, with the ZMP margin). A jump that maximises travel otherwise
+        starts with its CoM over the toe and ends with it over the heel, 5 mm from the foot's ends, where
+        no robot stands: in MuJoCo the perturbed stance tipped on its toe, and the landing's final posture
+        could not be held (docs/optimal.md).
     durations : ((min, max) s) per phase.
     tol : IPOPT's tolerance; max_iter its iteration limit.
     """
@@ -229,6 +263,7 @@ class Problem:
     linear_torque: bool = True
     flight_force: float = 0.02
     contact_points: tuple = (0.875, 0.95, 0.99)
+    rest_offset: float | None = None
     durations: tuple = ((0.1, 0.5), (0.1, 1.0), (0.3, 1.5))
     tol: float = 1e-6
     max_iter: int = 1500
@@ -253,6 +288,9 @@ class Problem:
             raise ValueError(f"contact_points: {self.contact_points!r} must be fractions in (0, 1)")
         if not (isinstance(self.flight_force, (int, float)) and self.flight_force > 0):
             raise ValueError(f"flight_force: {self.flight_force!r} must be a positive force (m g)")
+        if self.rest_offset is not None and not (isinstance(self.rest_offset, (int, float))
+                                                 and math.isfinite(self.rest_offset) and self.rest_offset >= 0):
+            raise ValueError(f"rest_offset: {self.rest_offset!r} must be None or a distance >= 0, m")
         if len(self.durations) != 3 or any(not (0 < lo < hi) for lo, hi in self.durations):
             raise ValueError(f"durations: {self.durations!r} must be three (min, max) with 0 < min < max")
         if not self.tol > 0 or not (isinstance(self.max_iter, int) and self.max_iter > 0):
@@ -269,7 +307,8 @@ class Problem:
                 "grading": list(self.grading), "limits": self.limits.as_dict(), "margins": self.margins.as_dict(),
                 "check_points": list(self.check_points),
                 "support_points": list(self.support_points), "linear_torque": self.linear_torque,
-                "flight_force": self.flight_force, "contact_points": list(self.contact_points), "durations": [list(d) for d in self.durations],
+                "flight_force": self.flight_force, "contact_points": list(self.contact_points),
+                "rest_offset": self.rest_offset, "durations": [list(d) for d in self.durations],
                 "tol": self.tol, "max_iter": self.max_iter}
 
 
@@ -451,6 +490,7 @@ def solve(params: Parameters, problem: Problem, guess: Guess, *, verbose: bool =
         raise TypeError(f"guess: {guess!r} is not a Guess")
     lim, margin = problem.limits, problem.margins
     keep = 1.0 - margin.fraction
+    mu = margin.mu(lim)  # the design friction coefficient
     weight = params.total_mass * params.g
     tau_max = np.array([getattr(lim, f"{j}_torque") for j in JOINTS])
     speed_max = keep * np.array([getattr(lim, f"{j}_speed") for j in JOINTS])
@@ -458,6 +498,9 @@ def solve(params: Parameters, problem: Problem, guess: Guess, *, verbose: bool =
     knee_range = (lim.knee_min + margin.angle, lim.knee_max - margin.angle)
     hip_range = (lim.hip_min + margin.angle, lim.hip_max - margin.angle)
     half_foot = params.l0 / 2 - margin.zmp
+    if problem.rest_offset is not None and problem.rest_offset > half_foot:
+        raise ValueError(f"rest_offset: {problem.rest_offset!r} m is not inside the foot's {half_foot:g} m "
+                         "(half its length less the ZMP margin)")
     lagrange = _lagrange_with(ca.sin, ca.cos)
     constants = params.model_constants
 
@@ -497,7 +540,7 @@ def solve(params: Parameters, problem: Problem, guess: Guess, *, verbose: bool =
             opti.subject_to(y >= (0.0 if i < 3 else margin.length))  # the foot's points reach the ground
         if support:
             opti.subject_to(f[1] >= 0)
-            opti.subject_to(opti.bounded(-keep * lim.mu * f[1], f[0], keep * lim.mu * f[1]))
+            opti.subject_to(opti.bounded(-keep * mu * f[1], f[0], keep * mu * f[1]))
             opti.subject_to(opti.bounded(-half_foot * f[1], f[2], half_foot * f[1]))
             opti.subject_to(f[1] <= keep * lim.max_grf)
 
@@ -595,7 +638,10 @@ def solve(params: Parameters, problem: Problem, guess: Guess, *, verbose: bool =
         if name == "stance":
             opti.subject_to(V[3:, 0] == 0)  # from rest (the foot flat at the origin: constants)
             cx = _com_x(S[:, 0], params, ca.cos)
-            opti.subject_to(opti.bounded(-half_foot, cx, half_foot))  # it could stand there
+            stand = half_foot if problem.rest_offset is None else problem.rest_offset
+            opti.subject_to(opti.bounded(-stand, cx, stand))  # it stands there
+            if problem.rest_offset is not None:  # static: the force is the weight, no step when it starts
+                opti.subject_to(A[3:, 0] == 0)
             opti.subject_to(1e3 * F[:, n] == 0)  # the foot unloads at takeoff (scaled: held to 1e-3 of the tolerance)
         if name == "flight":
             # the foot leaves and reaches the ground at rest: y0 ~ y0'' (t - t_c)^2 / 2 there, so y0'' >= 0
@@ -607,9 +653,17 @@ def solve(params: Parameters, problem: Problem, guess: Guess, *, verbose: bool =
             opti.subject_to(V[2, n] == 0)  # touchdown: flat (phi0 = 0 throughout) on the ground, at rest
             opti.subject_to(1e3 * V[:2, n] == 0)
             opti.subject_to(S[0, n] == travel)
+        if support and margin.support > 0:  # the foot loaded, but where it unloads and loads
+            first, last = (0, n - 1) if name == "stance" else (1, n)
+            opti.subject_to(F[1, first:last + 1] >= margin.support)
+            if last - 1 >= first:
+                opti.subject_to(Fm[1, first:last] >= margin.support)
         if name == "landing":
             opti.subject_to(V[3:, n] == 0)  # at rest, static (the foot is at rest throughout)
             opti.subject_to(A[3:, n] == 0)
+            if problem.rest_offset is not None:  # standing at the end: the CoM near the foot centre
+                cx = _com_x(S[:, n], params, ca.cos) - travel
+                opti.subject_to(opti.bounded(-problem.rest_offset, cx, problem.rest_offset))
         nodes.append((S, V, A, Am, U, Um, F, Fm))
         previous = (S, V, U)
     opti.set_initial(travel, float(guess.s[np.flatnonzero(guess.phase == FLIGHT)[-1], 0]))
@@ -877,7 +931,7 @@ def active_constraints(solution: Solution, params: Parameters, problem: Problem 
                 weight = params.total_mass * params.g
                 if f[1] >= (1 - within) * keep * lim.max_grf * weight:
                     note("vertical ground force", name)
-                if abs(f[0]) >= (1 - within) * keep * lim.mu * f[1]:
+                if abs(f[0]) >= (1 - within) * keep * margin.mu(lim) * f[1]:
                     note("friction", name)
                 if abs(f[2]) >= (1 - within) * (params.l0 / 2 - margin.zmp) * f[1]:
                     note("ZMP at the foot's end", name)

@@ -22,7 +22,10 @@ weights m g, :func:`biped.analysis.checks.averaged_peak`) and ``peak_torque`` (N
 With ``plan`` (the jump's :class:`biped.engine.landing.LandingPlan`) the trial runs the closed loop of
 :mod:`biped.mujoco.closed_loop` instead: the flight re-planned from the measured takeoff state and the
 landing re-solved from the measured touchdown; its record adds ``replan`` (what was re-planned, and
-why a re-plan could not be made). Without it the controller tracks the plan it was given.
+why a re-plan could not be made). ``closed_loop=True`` without a plan (a jump with no landing plan to
+re-plan by, such as the collocation's optimum) runs the same closed loop with the jump's own flight and
+landing: the weighing, the landing started at the measured touchdown and the balance term. Without
+either the controller tracks the plan it was given.
 """
 
 from __future__ import annotations
@@ -50,12 +53,13 @@ def perturbation(seed: int) -> dict:
     return out
 
 
-def trial(trajectory: Trajectory, seed: int, limits: CheckLimits = CheckLimits(), plan=None) -> dict:
-    """One trial's record (module docstring); ``plan``: the closed loop."""
+def trial(trajectory: Trajectory, seed: int, limits: CheckLimits = CheckLimits(), plan=None,
+          closed_loop: bool = False) -> dict:
+    """One trial's record (module docstring); ``plan`` or ``closed_loop``: the closed loop."""
     drawn = perturbation(seed)
     saturation = [getattr(limits, f"{j}_torque") for j in JOINTS]
     replan = None
-    if plan is None:
+    if plan is None and not closed_loop:
         landed = landing(trajectory, torque_limit=saturation, feedback=LANDING_TRACKING, retime=True, **drawn)
     else:
         from .closed_loop import closed_loop_landing
@@ -74,12 +78,12 @@ def trial(trajectory: Trajectory, seed: int, limits: CheckLimits = CheckLimits()
 
 
 def campaign(trajectory: Trajectory, trials: int = 20, first_seed: int = 0,
-             limits: CheckLimits = CheckLimits(), plan=None) -> list[dict]:
+             limits: CheckLimits = CheckLimits(), plan=None, closed_loop: bool = False) -> list[dict]:
     """``trials`` seeded trials (seeds first_seed, first_seed + 1, ...): the list for
-    ``runs.<run>.dynamics.campaign``; ``plan``: each with the closed loop (:func:`trial`)."""
+    ``runs.<run>.dynamics.campaign``; ``plan`` or ``closed_loop``: each with the closed loop (:func:`trial`)."""
     if isinstance(trials, bool) or not isinstance(trials, (int, np.integer)) or trials < 1:
         raise ValueError(f"trials: {trials!r} must be a positive integer")
-    return [trial(trajectory, first_seed + k, limits, plan) for k in range(trials)]
+    return [trial(trajectory, first_seed + k, limits, plan, closed_loop) for k in range(trials)]
 
 
 def count_standing(records: list[dict]) -> int:

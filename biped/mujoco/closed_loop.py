@@ -41,12 +41,25 @@ Feed-forward torques come from inverse dynamics of the re-planned motion
 loop. The robot's fall or standing is judged from MuJoCo's state by the same rules as
 :func:`biped.mujoco.replay.landing` (:func:`biped.mujoco.replay.fallen`).
 
+**Without a landing plan** (``plan=None``: a jump that has none to re-plan by, the collocation optimum of
+:mod:`biped.analysis.optimal`), the weighing and the balance term act as above, and
+
+- in flight the knee and hip follow :func:`placement_reference`: the plan's ankle seen from the measured
+  CoM, with the torso where it is (the stance's small H_cm error then turns the torso, not the leg);
+- the landing **keeps the plan's clock**, early or late: the foot that touches a few mm early on its slow
+  final approach is pressed down the last millimetres by the plan's flight. Starting the plan's landing
+  at the early touchdown instead (``retime`` of :func:`biped.mujoco.replay.replay`) left the optimum's CoM
+  5.6 cm further behind the foot than the landing starts from (the touchdown 33 ms early), and it stalled
+  behind the heel and fell (docs/optimal.md).
+
 What each part gives, on ``safe_jump_far``'s 20-trial campaign (docs/safe-jump.md, a table of all eight
 combinations): the re-plans alone, 8 of 20 stand; with the weighing, the measured angular momentum and
 the balance term, 20 of 20.
 """
 
 from __future__ import annotations
+
+from dataclasses import replace
 
 import mujoco
 import numpy as np
@@ -57,6 +70,7 @@ from ..engine.landing import LandingPlan, landing_gap, simulate_landing
 from ..engine.stance import PhaseMotion
 from ..engine.trajectory import FLIGHT, LANDING, STANCE, Trajectory
 from ..errors import JumpError
+from ..model.kinematics import CHAIN
 from ..model.momentum import centroidal_angular_momentum
 from .mjcf import body_state, build, generalized, set_servo_gains
 from .replay import (
@@ -122,6 +136,41 @@ def capture_offset(q, qd, params):
     return float(xi) if np.ndim(xi) == 0 else xi
 
 
+def placement_reference(reference, qpos, params) -> np.ndarray:
+    """The flight's joint reference (MuJoCo's qpos, (6,)) that puts the ankle where the plan's sample
+    ``reference`` has it **seen from the CoM**, with the torso where it is now (``qpos``, measured).
+
+    A stance that takes off with a centroidal angular momentum a little off the plan's turns the whole
+    body in flight: tracking the planned joint angles then brings the foot down early or late (4 % of H_cm
+    short at takeoff put the collocation optimum's foot down 39 ms early, at 1 m/s). The CoM seen from the
+    ankle is A1 u(phi1) + A2 u(phi2) + A3 u(phi3) (u(a) = (cos a, sin a); A_j = sum over the links i above
+    of m_i times the share of l_j that lies below their centres, over the total mass): with the torso's
+    measured phi3 this is a two-link arm of lengths A1, A2 in (phi1, phi2), solved in closed form on the
+    plan's branch of the knee. The joints' references become those of (the plan's phi0, that phi1 and
+    phi2, the measured phi3), so the shank and thigh take the plan's place against the CoM, the foot its
+    planned pitch, and the torso takes up the rotation (in flight :data:`~biped.mujoco.replay.LANDING_TRACKING`
+    levels the foot by its own pitch). Where the arm cannot reach, the plan's reference is returned
+    unchanged."""
+    plan_phi = np.cumsum(reference[2:6])
+    now_phi = np.cumsum(qpos[2:6])
+    lengths = np.asarray(params.lengths[1:], dtype=float)
+    A = np.asarray(params.masses[1:], dtype=float) @ (CHAIN * lengths) / params.total_mass
+    u = lambda a: np.array([np.cos(a), np.sin(a)])  # noqa: E731
+    target = A[0] * u(plan_phi[1]) + A[1] * u(plan_phi[2]) + A[2] * u(plan_phi[3])
+    w = target - A[2] * u(now_phi[3])
+    c = (w @ w - A[0] ** 2 - A[1] ** 2) / (2 * A[0] * A[1])
+    if not abs(c) <= 1:
+        return np.asarray(reference, dtype=float)
+    bend = np.arctan2(np.sign(np.sin(plan_phi[2] - plan_phi[1])) * np.sqrt(1 - c * c), c)
+    shank = np.arctan2(w[1], w[0]) - np.arctan2(A[1] * np.sin(bend), A[0] + A[1] * np.cos(bend))
+    shank += 2 * np.pi * np.round((plan_phi[1] - shank) / (2 * np.pi))  # the plan's turn
+    thigh = shank + bend
+    thigh += 2 * np.pi * np.round((plan_phi[2] - thigh) / (2 * np.pi))
+    out = np.array(reference, dtype=float)
+    out[3], out[4], out[5] = shank - plan_phi[0], thigh - shank, now_phi[3] - thigh
+    return out
+
+
 def weigh(robot, qpos, feedforward, hold: Gains = HOLD, settle: float = 1.0, window: float = 0.2) -> float:
     """The robot's mass (kg) as its foot's force sensor reads it: standing still on the floor before the
     jump in posture ``qpos`` (6,; one with its CoM over the foot, such as the landing's final one), held
@@ -159,11 +208,11 @@ def estimated_parameters(params, mass: float):
     return params.replace(m3=torso, I3=params.I3 * torso / params.m3)
 
 
-def closed_loop_landing(trajectory: Trajectory, plan: LandingPlan, *, torque_limit=None, feedback: Gains = TRACKING,
+def closed_loop_landing(trajectory: Trajectory, plan: LandingPlan | None, *, torque_limit=None, feedback: Gains = TRACKING,
                         hold_time: float = HOLD_TIME, hold: Gains = HOLD, torso_mass_factor: float = 1.0,
                         initial_angle_error=(0.0, 0.0, 0.0), delay: float = 0.0, mu: float | None = None,
                         floor_shift: float = 0.0, balance: float = BALANCE, weighed: bool = True,
-                        measured_momentum: bool = True) -> tuple[Landing, dict]:
+                        measured_momentum: bool = True, place_foot: bool = True) -> tuple[Landing, dict]:
     """The jump ``trajectory`` (a landing-aware one, planned with ``plan``) in MuJoCo with the closed loop
     of the module docstring, under the perturbations given (as :func:`biped.mujoco.replay.replay`'s).
 
@@ -172,11 +221,17 @@ def closed_loop_landing(trajectory: Trajectory, plan: LandingPlan, *, torque_lim
     H_cm (False: H_cm = 0, the paper's flight). The three are the module docstring's additions 0, 1 and 4,
     each switchable to measure what it gives (docs/safe-jump.md).
 
+    ``plan`` None: a jump with no landing plan to re-plan by (the collocation's optimum,
+    :mod:`biped.analysis.optimal`): the flight is the jump's own, tracked, and its landing starts at the
+    measured touchdown, on the plan's samples from its touchdown on; the weighing and the balance term act
+    as with a plan.
+
     Returns the :class:`biped.mujoco.replay.Landing` and what the controller re-planned: ``takeoff_replan``
     and ``touchdown_replan`` (bool), ``foot_x`` (m, where the re-planned landing put the foot),
     ``replan_error`` (the message of a re-plan the model could not make: a flight not re-planned keeps
     the plan's; a landing not re-solved follows the plan's landing from the measured touchdown on),
-    ``weighed_mass`` (kg, or None) and ``takeoff_angular_momentum`` (kg m^2/s, the measured H_cm the
+    ``weighed_mass`` (kg, or None: not weighed; ``weighing_error`` says why when the robot stood still in
+    neither the landing's rest posture nor the start's) and ``takeoff_angular_momentum`` (kg m^2/s, the measured H_cm the
     re-planned flight keeps).
     """
     params = trajectory.params
@@ -190,20 +245,26 @@ def closed_loop_landing(trajectory: Trajectory, plan: LandingPlan, *, torque_lim
     start_q[[5, 8, 11]] += np.asarray(initial_angle_error, dtype=float)
     start = generalized(start_q)[0]
     # the controller's model: the plan's, or with the mass the foot's sensor weighs before the jump
-    if weighed:
-        posture = generalized(trajectory.q[-1])[0]
-        info_mass = weigh(robot, posture, static_torques(build(params), posture))
-        plan_params = estimated_parameters(params, info_mass)
-    else:
-        info_mass, plan_params = None, params
+    info_mass, plan_params, weighing_error = None, params, None
+    if weighed:  # in the landing's rest posture, else in the start's (a robot that stands in neither is not weighed)
+        for sample in (-1, 0):
+            posture = generalized(trajectory.q[sample])[0]
+            try:
+                info_mass = weigh(robot, posture, static_torques(build(params), posture))
+            except ValueError as error:
+                weighing_error = str(error)
+                continue
+            plan_params, weighing_error = estimated_parameters(params, info_mass), None
+            break
     controller = build(plan_params, **({} if mu is None else {"mu": mu}))  # its static torques: the model's
+    own = trajectory if plan_params is params else replace(trajectory, params=plan_params)  # its feed-forward
     resting = static_torques(controller, start)
     first = _phase_aware_interpolation(t_plan, tau_plan, phase_plan, [0.0])[0] if delay == 0 else resting
     _preload(robot, d, start, first, trajectory.grf[0, 1] if delay == 0 else params.total_mass * params.g)
 
     log = {k: [] for k in ("t", "q", "qd", "torque", "grf", "cop", "foot", "other", "torso")}
     info = {"takeoff_replan": False, "touchdown_replan": False, "foot_x": None, "replan_error": None,
-            "weighed_mass": info_mass, "takeoff_angular_momentum": None}
+            "weighed_mass": info_mass, "weighing_error": weighing_error, "takeoff_angular_momentum": None}
     issued = []
     takeoff_k = int(np.count_nonzero(phase_plan == STANCE)) - 1
     stance = PhaseMotion(trajectory.t[:takeoff_k + 1], trajectory.q[:takeoff_k + 1], trajectory.qd[:takeoff_k + 1],
@@ -228,6 +289,12 @@ def closed_loop_landing(trajectory: Trajectory, plan: LandingPlan, *, torque_lim
         lifted = lifted or q_now[1] > LIFT_HEIGHT
         grf, cop, touching, others, _ = _contact_state(robot, d)
         # the events: re-plan the flight at the plan's takeoff, the landing at the measured touchdown
+        if stage == "plan" and k == takeoff_k and plan is None:
+            # no landing plan to re-plan the flight by: the trajectory's own flight and landing, with the
+            # feed-forward torques of the controller's model from here on
+            t_plan, qpos_plan, qvel_plan, tau_plan, phase_plan, xi_plan = _plan_arrays(own)
+            info["takeoff_angular_momentum"] = float(centroidal_angular_momentum(q_now, qd_now, plan_params)[0])
+            stage = "flight"
         if stage == "plan" and k == takeoff_k:
             try:
                 measured = PhaseMotion(np.array([t]), q_now[None], qd_now[None], np.zeros((1, 12)))
@@ -243,9 +310,14 @@ def closed_loop_landing(trajectory: Trajectory, plan: LandingPlan, *, torque_lim
             stage = "flight"
         if stage in ("plan", "flight") and lifted and touching and landed_at is None:
             landed_at = k
-            try:
-                measured = PhaseMotion(np.array([t]), q_now[None], qd_now[None], np.zeros((1, 12)))
-                land = simulate_landing(plan_params, measured, plan)
+            land = None
+            if plan is not None:
+                try:
+                    measured = PhaseMotion(np.array([t]), q_now[None], qd_now[None], np.zeros((1, 12)))
+                    land = simulate_landing(plan_params, measured, plan)
+                except (JumpError, ValueError) as error:
+                    info["replan_error"] = str(error)
+            if land is not None:
                 new = _compose(plan_params, trajectory.gap, [(stance, STANCE),
                                (PhaseMotion(np.array([stance.t[-1], t]), np.array([stance.q[-1], q_now]),
                                             np.array([stance.qd[-1], qd_now]), np.zeros((2, 12))), FLIGHT),
@@ -255,14 +327,14 @@ def closed_loop_landing(trajectory: Trajectory, plan: LandingPlan, *, torque_lim
                 t_plan, qpos_plan, qvel_plan, tau_plan, phase_plan, xi_plan = (lt[keep], lq[keep], lqd[keep], ltau[keep],
                                                                                lph[keep], lxi[keep])
                 info["touchdown_replan"], info["foot_x"] = True, land.foot_x
-            except (JumpError, ValueError) as error:
+            elif plan is not None:
                 # no landing from the measured state: the original plan's landing, from now
-                info["replan_error"] = str(error)
-                ot, oq, oqd, otau, oph, oxi = _plan_arrays(trajectory)
+                ot, oq, oqd, otau, oph, oxi = _plan_arrays(own)
                 keep = np.arange(len(ot)) >= trajectory.touchdown_index
                 shift = t - float(ot[trajectory.touchdown_index])
                 t_plan, qpos_plan, qvel_plan, tau_plan, phase_plan, xi_plan = (ot[keep] + shift, oq[keep], oqd[keep],
                                                                                otau[keep], oph[keep], oxi[keep])
+            # without a plan the landing keeps the plan's clock (module docstring)
             stage = "landing"
         # the command: the current plan at this time (its last sample past its end), or the hold
         after = np.flatnonzero(t_plan > t + 1e-12)
@@ -293,6 +365,8 @@ def closed_loop_landing(trajectory: Trajectory, plan: LandingPlan, *, torque_lim
             mid = t + step / 2
             ff = _phase_aware_interpolation(t_plan, tau_plan, phase_plan, [mid])[0] if in_plan else tau_plan[-1]
             reference = qpos_plan[j].copy()
+            if place_foot and plan is None and stage == "flight" and not touching and phase_plan[j] == FLIGHT:
+                reference = placement_reference(reference, d.qpos, plan_params)
             reference[3] += lean
             command = ff + feedback.torques(reference, qvel_plan[j], d.qpos, d.qvel, flight=not flat)
             steered = float(np.sum(qpos_plan[j, 2:6]))  # the torso angle phi3 of the plan's sample
