@@ -141,8 +141,8 @@ def placement_reference(reference, qpos, params) -> np.ndarray:
     ``reference`` has it **seen from the CoM**, with the torso where it is now (``qpos``, measured).
 
     A stance that takes off with a centroidal angular momentum a little off the plan's turns the whole
-    body in flight: tracking the planned joint angles then brings the foot down early or late (4 % of H_cm
-    short at takeoff put the collocation optimum's foot down 39 ms early, at 1 m/s). The CoM seen from the
+    body in flight: tracking the planned joint angles then brings the foot down early or late (on one
+    collocation optimum, 4 % of H_cm short at takeoff left the foot 13 mm low 50 ms before touchdown). The CoM seen from the
     ankle is A1 u(phi1) + A2 u(phi2) + A3 u(phi3) (u(a) = (cos a, sin a); A_j = sum over the links i above
     of m_i times the share of l_j that lies below their centres, over the total mass): with the torso's
     measured phi3 this is a two-link arm of lengths A1, A2 in (phi1, phi2), solved in closed form on the
@@ -222,9 +222,10 @@ def closed_loop_landing(trajectory: Trajectory, plan: LandingPlan | None, *, tor
     each switchable to measure what it gives (docs/safe-jump.md).
 
     ``plan`` None: a jump with no landing plan to re-plan by (the collocation's optimum,
-    :mod:`biped.analysis.optimal`): the flight is the jump's own, tracked, and its landing starts at the
-    measured touchdown, on the plan's samples from its touchdown on; the weighing and the balance term act
-    as with a plan.
+    :mod:`biped.analysis.optimal`): the flight is the jump's own, with the foot placed against the
+    measured CoM (``place_foot``, :func:`placement_reference`; False: the plan's joint angles), and the
+    landing keeps the plan's clock (module docstring); the weighing and the balance term act as with a
+    plan. ``place_foot`` acts only without a plan (a plan's flight is re-planned from the measured state).
 
     Returns the :class:`biped.mujoco.replay.Landing` and what the controller re-planned: ``takeoff_replan``
     and ``touchdown_replan`` (bool), ``foot_x`` (m, where the re-planned landing put the foot),
