@@ -118,7 +118,7 @@ class Margins:
     support : m g, the foot stays loaded with at least this vertical force at the support's nodes and
         midpoints, but for the stance's last interval (where it unloads for takeoff) and the landing's
         first (where it loads): a stance that all but lifts its foot in a countermovement (0.05 m g for
-        0.1 s) lifts it in MuJoCo under a 2 ms actuation delay.
+        0.1 s) lifted it in MuJoCo under a 1-2 ms actuation delay.
     """
 
     fraction: float = 0.02
@@ -244,10 +244,10 @@ class Problem:
     contact_points : more check points in the stance's last interval (and, mirrored, the landing's
         first), where R and M_z reach zero and the friction and ZMP ratios are sensitive.
     rest_offset : m, the jump starts and the landing ends at rest, static, with the CoM within this of
-        the foot centre (None: the start at rest anywhere over the foot, with the ZMP margin). A jump that maximises travel otherwise
-        starts with its CoM over the toe and ends with it over the heel, 5 mm from the foot's ends, where
-        no robot stands: in MuJoCo the perturbed stance tipped on its toe, and the landing's final posture
-        could not be held (docs/optimal.md).
+        the foot centre (None: the start at rest anywhere over the foot, with the ZMP margin). A jump
+        that maximises travel otherwise starts with its CoM over the toe and ends with it over the heel,
+        5 mm from the foot's ends, where no robot stands: in MuJoCo the perturbed stance tipped on its
+        toe, and the landing's final posture could not be held (docs/optimal.md).
     durations : ((min, max) s) per phase.
     tol : IPOPT's tolerance; max_iter its iteration limit.
     """
