@@ -216,8 +216,9 @@ def test_without_a_plan_the_closed_loop_keeps_the_plans_clock(landing_jump):
 
     for shift in (0.0, 0.01):
         landed, info = closed_loop_landing(landing_jump, None, torque_limit=[80.0, 600.0, 400.0],
-                                           feedback=LANDING_TRACKING, floor_shift=shift)
+                                           feedback=LANDING_TRACKING, floor_shift=shift, rescale_flight=False)
         assert not info["takeoff_replan"] and not info["touchdown_replan"] and info["replan_error"] is None
+        assert info["flight_time_scale"] is None
         assert abs(info["weighed_mass"] - landing_jump.params.total_mass) < 0.05
         run = landed.run
         assert np.allclose(run.t[:run.plan_end + 1], landing_jump.t[:run.plan_end + 1], rtol=0, atol=1e-9)
@@ -225,3 +226,77 @@ def test_without_a_plan_the_closed_loop_keeps_the_plans_clock(landing_jump):
     assert run.t[landed.touchdown] < landing_jump.t[landing_jump.touchdown_index] - 0.01  # early, by the floor
     campaign = cp.campaign(landing_jump, 1, closed_loop=True)
     assert "replan" in campaign[0] and not campaign[0]["replan"]["takeoff_replan"]
+
+
+def test_the_flight_time_scale_is_the_ballistic_coms_descent_over_the_plans():
+    """flight_time_scale: 1 for the plan's own takeoff state (its CoM is ballistic in flight); with every
+    link's vertical rate lowered by dv, the ballistic time to the plan's touchdown CoM height over the
+    plan's flight time, (vy + sqrt(vy^2 + 2 g (y - y_td))) / g / T; bounded by 1 +- MAX_FLIGHT_RESCALE;
+    1 where the CoM would never be at that height."""
+    from biped.model.kinematics import Y, centre_of_mass
+    from biped.mujoco.closed_loop import MAX_FLIGHT_RESCALE, flight_time_scale
+
+    r = simulate(Parameters.configuration(1))
+    p, k = r.params, r.takeoff_index
+    q, qd = r.q[k], r.qd[k]
+    T = r.t[r.touchdown_index] - r.t[k]
+    assert abs(flight_time_scale(q, qd, r, p) - 1) < 1e-3
+    y, y_td = centre_of_mass(q, p)[0, 1], centre_of_mass(r.q[r.touchdown_index], p)[0, 1]
+    vy = centre_of_mass(qd, p)[0, 1]
+    for dv in (-0.05, 0.1):
+        slower = qd.copy()
+        slower[Y] -= dv
+        expected = (vy - dv + np.sqrt((vy - dv) ** 2 + 2 * p.g * (y - y_td))) / p.g / T
+        assert abs(expected - 1) < MAX_FLIGHT_RESCALE and np.sign(1 - expected) == np.sign(dv)
+        assert flight_time_scale(q, slower, r, p) == pytest.approx(expected, rel=1e-12)
+    much = qd.copy()
+    much[Y] -= 10.0
+    assert flight_time_scale(q, much, r, p) == pytest.approx(1 - MAX_FLIGHT_RESCALE)
+    low = q.copy()
+    low[Y] -= 2.0  # the CoM far below the touchdown height, at the same upward speed: never up there
+    assert flight_time_scale(low, qd * 0, r, p) == 1.0
+
+
+def test_the_rescaled_flight_keeps_the_stance_and_shifts_the_landing_whole(landing_jump):
+    """_rescaled_flight: the stance's samples unchanged; the flight's times scaled from takeoff, its rates
+    over the scale; the landing's samples shifted by the flight's change, their spacing and values kept;
+    scale 1 changes nothing."""
+    from biped.engine.trajectory import FLIGHT, LANDING
+    from biped.mujoco.closed_loop import _plan_arrays, _rescaled_flight
+
+    arrays = _plan_arrays(landing_jump)
+    t, qpos, qvel, tau, phase, xi = arrays
+    takeoff = float(landing_jump.t[landing_jump.takeoff_index])
+    for a, b in zip(_rescaled_flight(arrays, takeoff, 1.0), arrays):
+        assert np.array_equal(a, b)
+    scale = 0.9
+    t2, qpos2, qvel2, tau2, phase2, xi2 = _rescaled_flight(arrays, takeoff, scale)
+    before, flight, landing = t <= takeoff, (phase == FLIGHT) & (t > takeoff), phase == LANDING
+    assert np.array_equal(t2[before], t[before]) and np.array_equal(qvel2[before], qvel[before])
+    assert np.allclose(t2[flight] - takeoff, scale * (t[flight] - takeoff), rtol=0, atol=1e-12)
+    assert np.allclose(qvel2[flight], qvel[flight] / scale)
+    end = float(np.max(t[phase == FLIGHT]))
+    assert np.allclose(t2[landing] - t[landing], (scale - 1) * (end - takeoff), rtol=0, atol=1e-12)
+    assert np.all(np.diff(t2) > 0)
+    for a, b in ((qpos2, qpos), (tau2, tau), (phase2, phase), (xi2, xi)):
+        assert np.array_equal(a, b)
+    assert np.array_equal(qvel2[landing], qvel[landing])
+
+
+def test_without_a_plan_the_closed_loop_scales_the_flights_clock_and_stands(landing_jump):
+    """With the flight's clock scaled (the default without a plan): the samples to takeoff are the plan's,
+    the flight's are on the clock scaled by the measured takeoff's flight_time_scale, and the robot stands."""
+    from biped.engine.trajectory import FLIGHT
+    from biped.mujoco.closed_loop import MAX_FLIGHT_RESCALE, closed_loop_landing
+
+    landed, info = closed_loop_landing(landing_jump, None, torque_limit=[80.0, 600.0, 400.0],
+                                       feedback=LANDING_TRACKING)
+    scale = info["flight_time_scale"]
+    assert scale is not None and abs(scale - 1) <= MAX_FLIGHT_RESCALE
+    run, r = landed.run, landing_jump
+    k = r.takeoff_index
+    assert np.allclose(run.t[:k + 1], r.t[:k + 1], rtol=0, atol=1e-9)
+    flight = np.flatnonzero(r.phase == FLIGHT)
+    flight = flight[r.t[flight] < r.t[k] + 0.5 * (r.t[r.touchdown_index] - r.t[k])]  # before any touchdown
+    assert np.allclose(run.t[flight], r.t[k] + scale * (r.t[flight] - r.t[k]), rtol=0, atol=1e-9)
+    assert landed.stands

@@ -24,7 +24,8 @@ With ``plan`` (the jump's :class:`biped.engine.landing.LandingPlan`) the trial r
 landing re-solved from the measured touchdown; its record adds ``replan`` (what was re-planned, and
 why a re-plan could not be made). ``closed_loop=True`` without a plan (a jump with no landing plan to
 re-plan by, such as the collocation's optimum) runs the same closed loop with the jump's own flight and
-landing: the weighing, the landing started at the measured touchdown and the balance term. Without
+landing: the weighing, the foot placed against the measured CoM, the flight's clock scaled to the
+measured takeoff, the landing on that clock and the balance term. Without
 either the controller tracks the plan it was given.
 """
 

@@ -20,7 +20,8 @@ then
    flight integrated from the measured angles **with the measured centroidal angular momentum**
    (:func:`biped.engine.flight.simulate_flight`'s ``angular_momentum``: a perturbed stance takes off
    turning, and a flight planned with H_cm = 0 would put the foot where the turning body does not);
-2. **at the measured touchdown** (the foot touching the floor again after it lifted, early or late against
+2. **at the measured touchdown** (the foot touching the floor again after it lifted, once half the planned
+   flight is over: a contact before is the foot brushing the takeoff floor, early or late against
    the plan when the landing floor is higher or lower: ``floor_shift`` as in
    :func:`biped.mujoco.replay.replay`) it re-solves the landing from the measured angles and
    rates with the foot taken at rest where it touched (:func:`biped.engine.landing.simulate_landing`,
@@ -46,7 +47,11 @@ loop. The robot's fall or standing is judged from MuJoCo's state by the same rul
 
 - in flight the knee and hip follow :func:`placement_reference`: the plan's ankle seen from the measured
   CoM, with the torso where it is (the stance's small H_cm error then turns the torso, not the leg);
-- the landing **keeps the plan's clock**, early or late: the foot that touches a few mm early on its slow
+- at takeoff the flight's clock is **scaled to the measured ballistic CoM** (:func:`flight_time_scale`:
+  the time the measured CoM takes to come down to the plan's touchdown height, over the plan's flight
+  time), and the landing follows it: a stance that takes off a little slower upwards brings the foot to
+  its touchdown place against the CoM that much sooner;
+- the landing **keeps the (scaled) plan's clock**, early or late: the foot that touches a few mm early on its slow
   final approach is pressed down the last millimetres by the plan's flight. Starting the plan's landing
   at the early touchdown instead (``retime`` of :func:`biped.mujoco.replay.replay`) left the optimum's CoM
   5.6 cm further behind the foot than the landing starts from (the touchdown 33 ms early), and it stalled
@@ -54,7 +59,8 @@ loop. The robot's fall or standing is judged from MuJoCo's state by the same rul
 
 What each part gives, on ``safe_jump_far``'s 20-trial campaign (docs/safe-jump.md, a table of all eight
 combinations): the re-plans alone, 8 of 20 stand; with the weighing, the measured angular momentum and
-the balance term, 20 of 20.
+the balance term, 20 of 20. On the collocation optimum's campaign (docs/optimal.md): 16 of 20 before the
+touchdown was held to the flight's second half and the flight's clock was scaled, 19 of 20 with both.
 """
 
 from __future__ import annotations
@@ -70,7 +76,7 @@ from ..engine.landing import LandingPlan, landing_gap, simulate_landing
 from ..engine.stance import PhaseMotion
 from ..engine.trajectory import FLIGHT, LANDING, STANCE, Trajectory
 from ..errors import JumpError
-from ..model.kinematics import CHAIN
+from ..model.kinematics import CHAIN, centre_of_mass
 from ..model.momentum import centroidal_angular_momentum
 from .mjcf import body_state, build, generalized, set_servo_gains
 from .replay import (
@@ -101,6 +107,40 @@ from .replay import (
 BALANCE = 4.0
 #: The pendulum height below which :func:`capture_offset` takes this one, m (a CoM at the ankle).
 MIN_PENDULUM_HEIGHT = 0.05
+
+
+#: The flight's clock is scaled by at most this fraction either way (:func:`flight_time_scale`).
+MAX_FLIGHT_RESCALE = 0.15
+
+
+def flight_time_scale(q, qd, trajectory: Trajectory, params) -> float:
+    """The measured flight's duration over the plan's: the time the ballistic CoM of the measured takeoff
+    state (q, qd (12,), the controller's masses ``params``) takes to come down to the plan's touchdown CoM
+    height, over the plan's flight time; within 1 +- :data:`MAX_FLIGHT_RESCALE`, and 1 where the CoM would not come down
+    to it. (A stance that takes off 4 % slower upwards lands some 17 ms early: on the optimum the foot
+    then met the floor 65 ms before the plan's touchdown, on its slow final approach.)"""
+    y, vy = centre_of_mass(q, params)[0, 1], centre_of_mass(qd, params)[0, 1]
+    landing_height = centre_of_mass(trajectory.q[trajectory.touchdown_index], trajectory.params)[0, 1]
+    reach = vy * vy + 2 * params.g * (y - landing_height)
+    if not reach >= 0:
+        return 1.0
+    planned = float(trajectory.t[trajectory.touchdown_index] - trajectory.t[trajectory.takeoff_index])
+    ratio = (vy + np.sqrt(reach)) / params.g / planned
+    return float(np.clip(ratio, 1 - MAX_FLIGHT_RESCALE, 1 + MAX_FLIGHT_RESCALE))
+
+
+def _rescaled_flight(arrays, takeoff: float, scale: float):
+    """The plan's arrays (:func:`_plan_arrays`) with its flight's clock scaled by ``scale`` from ``takeoff``
+    (s) and its landing shifted to follow: the flight's rates over ``scale``."""
+    t, qpos, qvel, tau, phase, xi = arrays
+    t, qvel = t.copy(), qvel.copy()
+    flight = phase == FLIGHT
+    after = t > takeoff
+    end = float(np.max(t[flight]))
+    t[flight & after] = takeoff + scale * (t[flight & after] - takeoff)
+    t[phase == LANDING] += (scale - 1) * (end - takeoff)
+    qvel[flight & after] /= scale
+    return t, qpos, qvel, tau, phase, xi
 
 
 def _plan_arrays(trajectory: Trajectory):
@@ -212,7 +252,8 @@ def closed_loop_landing(trajectory: Trajectory, plan: LandingPlan | None, *, tor
                         hold_time: float = HOLD_TIME, hold: Gains = HOLD, torso_mass_factor: float = 1.0,
                         initial_angle_error=(0.0, 0.0, 0.0), delay: float = 0.0, mu: float | None = None,
                         floor_shift: float = 0.0, balance: float = BALANCE, weighed: bool = True,
-                        measured_momentum: bool = True, place_foot: bool = True) -> tuple[Landing, dict]:
+                        measured_momentum: bool = True, place_foot: bool = True,
+                        rescale_flight: bool = True) -> tuple[Landing, dict]:
     """The jump ``trajectory`` (a landing-aware one, planned with ``plan``) in MuJoCo with the closed loop
     of the module docstring, under the perturbations given (as :func:`biped.mujoco.replay.replay`'s).
 
@@ -224,16 +265,19 @@ def closed_loop_landing(trajectory: Trajectory, plan: LandingPlan | None, *, tor
     ``plan`` None: a jump with no landing plan to re-plan by (the collocation's optimum,
     :mod:`biped.analysis.optimal`): the flight is the jump's own, with the foot placed against the
     measured CoM (``place_foot``, :func:`placement_reference`; False: the plan's joint angles), and the
-    landing keeps the plan's clock (module docstring); the weighing and the balance term act as with a
-    plan. ``place_foot`` acts only without a plan (a plan's flight is re-planned from the measured state).
+    landing keeps the plan's clock (module docstring), scaled at takeoff to the measured flight
+    (``rescale_flight``; False: the plan's own clock); the weighing and the balance term act as with a
+    plan. ``place_foot`` and ``rescale_flight`` act only without a plan (a plan's flight is re-planned
+    from the measured state).
 
     Returns the :class:`biped.mujoco.replay.Landing` and what the controller re-planned: ``takeoff_replan``
     and ``touchdown_replan`` (bool), ``foot_x`` (m, where the re-planned landing put the foot),
     ``replan_error`` (the message of a re-plan the model could not make: a flight not re-planned keeps
     the plan's; a landing not re-solved follows the plan's landing from the measured touchdown on),
     ``weighed_mass`` (kg, or None: not weighed; ``weighing_error`` says why when the robot stood still in
-    neither the landing's rest posture nor the start's) and ``takeoff_angular_momentum`` (kg m^2/s, the measured H_cm the
-    re-planned flight keeps).
+    neither the landing's rest posture nor the start's), ``takeoff_angular_momentum`` (kg m^2/s, the measured H_cm the
+    re-planned flight keeps) and ``flight_time_scale`` (without a plan: the scale of the flight's clock,
+    :func:`flight_time_scale`; None where it was not scaled).
     """
     params = trajectory.params
     model_params = params.replace(m3=params.m3 * torso_mass_factor, I3=params.I3 * torso_mass_factor)
@@ -265,7 +309,8 @@ def closed_loop_landing(trajectory: Trajectory, plan: LandingPlan | None, *, tor
 
     log = {k: [] for k in ("t", "q", "qd", "torque", "grf", "cop", "foot", "other", "torso")}
     info = {"takeoff_replan": False, "touchdown_replan": False, "foot_x": None, "replan_error": None,
-            "weighed_mass": info_mass, "weighing_error": weighing_error, "takeoff_angular_momentum": None}
+            "weighed_mass": info_mass, "weighing_error": weighing_error, "takeoff_angular_momentum": None,
+            "flight_time_scale": None}
     issued = []
     takeoff_k = int(np.count_nonzero(phase_plan == STANCE)) - 1
     stance = PhaseMotion(trajectory.t[:takeoff_k + 1], trajectory.q[:takeoff_k + 1], trajectory.qd[:takeoff_k + 1],
@@ -274,6 +319,9 @@ def closed_loop_landing(trajectory: Trajectory, plan: LandingPlan | None, *, tor
     flight_motion = None
     diverged = None
     half_way = 0.5 * float(trajectory.q[trajectory.touchdown_index, 0])
+    # a contact in the first half of the planned flight is the foot leaving the takeoff floor (its toe
+    # or heel brushing it), not a touchdown
+    earliest_touchdown = 0.5 * float(trajectory.t[trajectory.takeoff_index] + trajectory.t[trajectory.touchdown_index])
     shifted = False
     plan_end_index = None
     while True:
@@ -295,6 +343,10 @@ def closed_loop_landing(trajectory: Trajectory, plan: LandingPlan | None, *, tor
             # feed-forward torques of the controller's model from here on
             t_plan, qpos_plan, qvel_plan, tau_plan, phase_plan, xi_plan = _plan_arrays(own)
             info["takeoff_angular_momentum"] = float(centroidal_angular_momentum(q_now, qd_now, plan_params)[0])
+            if rescale_flight:
+                info["flight_time_scale"] = flight_time_scale(q_now, qd_now, own, plan_params)
+                t_plan, qpos_plan, qvel_plan, tau_plan, phase_plan, xi_plan = _rescaled_flight(
+                    (t_plan, qpos_plan, qvel_plan, tau_plan, phase_plan, xi_plan), t, info["flight_time_scale"])
             stage = "flight"
         if stage == "plan" and k == takeoff_k:
             try:
@@ -309,7 +361,7 @@ def closed_loop_landing(trajectory: Trajectory, plan: LandingPlan | None, *, tor
             except (JumpError, ValueError) as error:
                 info["replan_error"] = str(error)
             stage = "flight"
-        if stage in ("plan", "flight") and lifted and touching and landed_at is None:
+        if stage in ("plan", "flight") and lifted and touching and landed_at is None and t >= earliest_touchdown:
             landed_at = k
             land = None
             if plan is not None:
