@@ -300,3 +300,40 @@ def test_without_a_plan_the_closed_loop_scales_the_flights_clock_and_stands(land
     flight = flight[r.t[flight] < r.t[k] + 0.5 * (r.t[r.touchdown_index] - r.t[k])]  # before any touchdown
     assert np.allclose(run.t[flight], r.t[k] + scale * (r.t[flight] - r.t[k]), rtol=0, atol=1e-9)
     assert landed.stands
+
+
+def test_the_ankle_torque_bound_is_the_moment_of_a_centre_of_pressure_inside_the_foot():
+    """ankle_torque_bound: R_y (l0 / 2 - margin), zero for a floor that does not push, and a margin
+    outside [0, l0 / 2) refused by name."""
+    from biped.mujoco.closed_loop import COP_MARGIN, ankle_torque_bound
+
+    p = Parameters.configuration(1)
+    weight = p.total_mass * p.g
+    assert ankle_torque_bound(weight, p) == pytest.approx(weight * (p.l0 / 2 - COP_MARGIN), rel=1e-15)
+    assert ankle_torque_bound(2 * weight, p, 0.0) == pytest.approx(weight * p.l0, rel=1e-15)
+    assert ankle_torque_bound(-5.0, p) == 0.0
+    for bad in (-0.01, p.l0 / 2, float("nan")):
+        with pytest.raises(ValueError, match="margin"):
+            ankle_torque_bound(weight, p, bad)
+
+
+def test_with_the_foot_on_the_floor_the_closed_loop_holds_the_ankle_to_its_bound(landing_jump, monkeypatch):
+    """Every landing and hold step with the foot on the floor asks ankle_torque_bound, and the ankle
+    torque MuJoCo applies at that step is within what it returned (here a bound of 3 N m, well below
+    what the landing asks for: each step it was asked, the ankle's torque is clipped to it)."""
+    from biped.mujoco import closed_loop as cl
+
+    free, _ = cl.closed_loop_landing(landing_jump, None, torque_limit=[80.0, 600.0, 400.0],
+                                     feedback=LANDING_TRACKING, hold_time=0.3, cop_margin=None)
+    assert np.count_nonzero(np.abs(free.run.torque[free.touchdown:, 0]) > 3.0) > 100  # unbounded: it asks for more
+    calls = []
+
+    def small(vertical_force, params, margin=cl.COP_MARGIN):
+        calls.append(vertical_force)
+        return 3.0
+
+    monkeypatch.setattr(cl, "ankle_torque_bound", small)
+    landed, _ = cl.closed_loop_landing(landing_jump, None, torque_limit=[80.0, 600.0, 400.0],
+                                       feedback=LANDING_TRACKING, hold_time=0.3)
+    after = np.abs(landed.run.torque[landed.touchdown:, 0])
+    assert len(calls) > 100 and np.count_nonzero(after <= 3.0 + 1e-9) >= len(calls)

@@ -34,7 +34,14 @@ then
    (:func:`capture_offset`, :data:`BALANCE`) less the plan's at that sample (in the hold, the plan's
    last, at rest over the foot). The shank tilts towards where the CoM would come to rest, so a CoM
    drifting back over the heel is brought forward (the joint tracking alone holds the joint angles, not
-   the CoM over the foot); on the plan the term is zero.
+   the CoM over the foot); on the plan the term is zero;
+5. **with the foot on the floor** (landing and hold) the ankle's torque is held to what the foot can take
+   without tipping (:func:`ankle_torque_bound`: the measured vertical floor force times the distance to a
+   centre of pressure :data:`COP_MARGIN` inside the foot's end). Without it, on the collocation optimum's
+   perturbed trials, the balance term asked the ankle for more in the hold with the CoM near the heel:
+   the foot tipped onto its heel, the term (which needs the foot flat) stopped and started again as the
+   foot's flatness came and went, the floor force chattered between 0.2 and 1.5 m g, and the robot tipped
+   back over its heel.
 
 Feed-forward torques come from inverse dynamics of the re-planned motion
 (:func:`biped.analysis.inverse_dynamics.joint_loads`); every joint torque saturates at ``torque_limit``
@@ -60,7 +67,8 @@ loop. The robot's fall or standing is judged from MuJoCo's state by the same rul
 What each part gives, on ``safe_jump_far``'s 20-trial campaign (docs/safe-jump.md, a table of all eight
 combinations): the re-plans alone, 8 of 20 stand; with the weighing, the measured angular momentum and
 the balance term, 20 of 20. On the collocation optimum's campaign (docs/optimal.md): 16 of 20 before the
-touchdown was held to the flight's second half and the flight's clock was scaled, 19 of 20 with both.
+touchdown was held to the flight's second half and the flight's clock was scaled, 19 of 20 with both,
+20 of 20 with the ankle's bound (5) too (and 40 of 40 on seeds 0-39).
 """
 
 from __future__ import annotations
@@ -107,6 +115,22 @@ from .replay import (
 BALANCE = 4.0
 #: The pendulum height below which :func:`capture_offset` takes this one, m (a CoM at the ankle).
 MIN_PENDULUM_HEIGHT = 0.05
+
+
+#: m: with the foot on the floor the ankle's torque is held to the moment that puts the centre of pressure
+#: this far inside the foot's end (:func:`ankle_torque_bound`). The collocation optimum's 40-seed campaign
+#: stands 40 of 40 at 0.01 and at 0.02 m, 35 of 40 without the bound (docs/optimal.md).
+COP_MARGIN = 0.01
+
+
+def ankle_torque_bound(vertical_force: float, params, margin: float = COP_MARGIN) -> float:
+    """The largest ankle torque (N m) the foot can take without tipping on its edge: the vertical floor
+    force (N, measured; none pulls) times the distance from the ankle, over the foot centre, to a centre
+    of pressure ``margin`` (m) inside the foot's end, l0 / 2 - margin. The (light) foot's moment balance:
+    the ankle's torque on it is the floor's moment about the ankle, R_y x_cop."""
+    if not 0 <= margin < params.l0 / 2:
+        raise ValueError(f"margin: {margin!r} m must be in [0, {params.l0 / 2:g}) (half the foot's length)")
+    return max(float(vertical_force), 0.0) * (params.l0 / 2 - margin)
 
 
 #: The flight's clock is scaled by at most this fraction either way (:func:`flight_time_scale`).
@@ -253,14 +277,16 @@ def closed_loop_landing(trajectory: Trajectory, plan: LandingPlan | None, *, tor
                         initial_angle_error=(0.0, 0.0, 0.0), delay: float = 0.0, mu: float | None = None,
                         floor_shift: float = 0.0, balance: float = BALANCE, weighed: bool = True,
                         measured_momentum: bool = True, place_foot: bool = True,
-                        rescale_flight: bool = True) -> tuple[Landing, dict]:
+                        rescale_flight: bool = True, cop_margin: float | None = COP_MARGIN) -> tuple[Landing, dict]:
     """The jump ``trajectory`` (a landing-aware one, planned with ``plan``) in MuJoCo with the closed loop
     of the module docstring, under the perturbations given (as :func:`biped.mujoco.replay.replay`'s).
 
     ``balance``: the balance gain, rad/m (0: none); ``weighed``: weigh the robot first (False: the
     controller's model is the plan's); ``measured_momentum``: the re-planned flight keeps the measured
-    H_cm (False: H_cm = 0, the paper's flight). The three are the module docstring's additions 0, 1 and 4,
-    each switchable to measure what it gives (docs/safe-jump.md).
+    H_cm (False: H_cm = 0, the paper's flight); ``cop_margin``: m, the ankle's torque bound with the foot
+    on the floor (:func:`ankle_torque_bound`; None: the preset's limit only). The four are the module
+    docstring's additions 0, 1, 4 and 5, each switchable to measure what it gives (docs/safe-jump.md,
+    docs/optimal.md).
 
     ``plan`` None: a jump with no landing plan to re-plan by (the collocation's optimum,
     :mod:`biped.analysis.optimal`): the flight is the jump's own, with the foot placed against the
@@ -428,10 +454,13 @@ def closed_loop_landing(trajectory: Trajectory, plan: LandingPlan | None, *, tor
                 command = _delayed(issued, t - delay, resting)
         d.ctrl[:3] = command
         mujoco.mj_forward(model, d)
-        if limit is not None:
+        bound = np.full(3, np.inf) if limit is None else limit.copy()
+        if cop_margin is not None and stage in ("landing", "hold") and touching:  # (the force read before the command)
+            bound[0] = min(bound[0], ankle_torque_bound(grf[1], params, cop_margin))
+        if np.any(np.isfinite(bound)):
             total = d.actuator_force[:3] + d.actuator_force[3:]
-            if np.any(np.abs(total) > limit):
-                d.ctrl[:3] = np.clip(total, -limit, limit) - d.actuator_force[3:]
+            if np.any(np.abs(total) > bound):
+                d.ctrl[:3] = np.clip(total, -bound, bound) - d.actuator_force[3:]
                 mujoco.mj_forward(model, d)
         grf, cop, touching, others, _ = _contact_state(robot, d)
         for key, value in (("t", t), ("q", q_now), ("qd", qd_now), ("torque", d.actuator_force[:3] + d.actuator_force[3:]),
