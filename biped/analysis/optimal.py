@@ -154,7 +154,8 @@ class Margins:
 #: centre of pressure 5 cm inside the foot's ends (half the foot is room for balance), friction of the
 #: campaign's most slippery floor, and the foot loaded with half the weight until it pushes off. With the
 #: default margins MuJoCo's perturbed stance tipped on the foot's edge, slipped, or lifted the foot in a
-#: countermovement; with these the farthest jump's campaign stands 16 of 20 (docs/optimal.md).
+#: countermovement; with these and the closed loop of :mod:`biped.mujoco.closed_loop` the farthest jump's
+#: campaign stands (docs/optimal.md says how each margin was chosen).
 ROBUST = Margins(fraction=0.1, zmp=0.05, friction=0.6, support=0.5)
 
 
