@@ -317,8 +317,8 @@ def test_the_ankle_torque_bound_is_the_moment_of_a_centre_of_pressure_inside_the
             ankle_torque_bound(weight, p, bad)
 
 
-def test_with_the_foot_on_the_floor_the_closed_loop_holds_the_ankle_to_its_bound(landing_jump, monkeypatch):
-    """Every landing and hold step with the foot on the floor asks ankle_torque_bound, and the ankle
+def test_with_the_foot_flat_the_closed_loop_holds_the_ankle_to_its_bound(landing_jump, monkeypatch):
+    """Every landing and hold step with the foot flat on the floor asks ankle_torque_bound, and the ankle
     torque MuJoCo applies at that step is within what it returned (here a bound of 3 N m, well below
     what the landing asks for: each step it was asked, the ankle's torque is clipped to it)."""
     from biped.mujoco import closed_loop as cl

@@ -35,13 +35,15 @@ then
    last, at rest over the foot). The shank tilts towards where the CoM would come to rest, so a CoM
    drifting back over the heel is brought forward (the joint tracking alone holds the joint angles, not
    the CoM over the foot); on the plan the term is zero;
-5. **with the foot on the floor** (landing and hold) the ankle's torque is held to what the foot can take
-   without tipping (:func:`ankle_torque_bound`: the measured vertical floor force times the distance to a
-   centre of pressure :data:`COP_MARGIN` inside the foot's end). Without it, on the collocation optimum's
-   perturbed trials, the balance term asked the ankle for more in the hold with the CoM near the heel:
-   the foot tipped onto its heel, the term (which needs the foot flat) stopped and started again as the
-   foot's flatness came and went, the floor force chattered between 0.2 and 1.5 m g, and the robot tipped
-   back over its heel.
+5. **with the foot flat on the floor** (landing and hold) the ankle's torque is held to what the foot can
+   take without tipping (:func:`ankle_torque_bound`: the measured vertical floor force times the distance
+   to a centre of pressure :data:`COP_MARGIN` inside the foot's end). Without it, on the collocation
+   optimum's perturbed trials, the balance term asked the ankle for more in the hold with the CoM near the
+   heel: the foot tipped onto its heel, the term (which needs the foot flat) stopped and started again as
+   the foot's flatness came and went, the floor force chattered between 0.2 and 1.5 m g, and the robot
+   tipped back over its heel. A foot already on its edge is not bounded: the ankle's torque is what turns
+   it flat again (bounded there too, the optimum's nominal landing rocked on its toe for 40 ms after an
+   early touchdown and slapped down at 10.5 m g).
 
 Feed-forward torques come from inverse dynamics of the re-planned motion
 (:func:`biped.analysis.inverse_dynamics.joint_loads`); every joint torque saturates at ``torque_limit``
@@ -117,9 +119,9 @@ BALANCE = 4.0
 MIN_PENDULUM_HEIGHT = 0.05
 
 
-#: m: with the foot on the floor the ankle's torque is held to the moment that puts the centre of pressure
-#: this far inside the foot's end (:func:`ankle_torque_bound`). The collocation optimum's 40-seed campaign
-#: stands 40 of 40 at 0.01 and at 0.02 m, 35 of 40 without the bound (docs/optimal.md).
+#: m: with the foot flat on the floor the ankle's torque is held to the moment that puts the centre of
+#: pressure this far inside the foot's end (:func:`ankle_torque_bound`). The collocation optimum's campaign
+#: of seeds 0-39 stands 40 of 40 with the bound, 35 of 40 without it (docs/optimal.md).
 COP_MARGIN = 0.01
 
 
@@ -284,7 +286,7 @@ def closed_loop_landing(trajectory: Trajectory, plan: LandingPlan | None, *, tor
     ``balance``: the balance gain, rad/m (0: none); ``weighed``: weigh the robot first (False: the
     controller's model is the plan's); ``measured_momentum``: the re-planned flight keeps the measured
     H_cm (False: H_cm = 0, the paper's flight); ``cop_margin``: m, the ankle's torque bound with the foot
-    on the floor (:func:`ankle_torque_bound`; None: the preset's limit only). The four are the module
+    flat on the floor (:func:`ankle_torque_bound`; None: the preset's limit only). The four are the module
     docstring's additions 0, 1, 4 and 5, each switchable to measure what it gives (docs/safe-jump.md,
     docs/optimal.md).
 
@@ -455,7 +457,7 @@ def closed_loop_landing(trajectory: Trajectory, plan: LandingPlan | None, *, tor
         d.ctrl[:3] = command
         mujoco.mj_forward(model, d)
         bound = np.full(3, np.inf) if limit is None else limit.copy()
-        if cop_margin is not None and stage in ("landing", "hold") and touching:  # (the force read before the command)
+        if cop_margin is not None and stage in ("landing", "hold") and flat:  # (the force read before the command)
             bound[0] = min(bound[0], ankle_torque_bound(grf[1], params, cop_margin))
         if np.any(np.isfinite(bound)):
             total = d.actuator_force[:3] + d.actuator_force[3:]
