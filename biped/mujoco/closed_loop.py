@@ -67,8 +67,9 @@ loop. The robot's fall or standing is judged from MuJoCo's state by the same rul
   behind the heel and fell (docs/optimal.md).
 
 What each part gives, on ``safe_jump_far``'s 20-trial campaign (docs/safe-jump.md, a table of all eight
-combinations): the re-plans alone, 8 of 20 stand; with the weighing, the measured angular momentum and
-the balance term, 20 of 20. On the collocation optimum's campaign (docs/optimal.md): 16 of 20 before the
+combinations): without the ankle's bound (5), the re-plans alone, 8 of 20 stand; with the weighing, the
+measured angular momentum and the balance term, 20 of 20; with the bound, every combination stands 20 of
+20. On the collocation optimum's campaign (docs/optimal.md): 16 of 20 before the
 touchdown was held to the flight's second half and the flight's clock was scaled, 19 of 20 with both,
 20 of 20 with the ankle's bound (5) too (and 40 of 40 on seeds 0-39).
 """
