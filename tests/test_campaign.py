@@ -216,7 +216,7 @@ def test_without_a_plan_the_closed_loop_keeps_the_plans_clock(landing_jump):
 
     for shift in (0.0, 0.01):
         landed, info = closed_loop_landing(landing_jump, None, torque_limit=[80.0, 600.0, 400.0],
-                                           feedback=LANDING_TRACKING, floor_shift=shift, rescale_flight=False)
+                                           floor_shift=shift, rescale_flight=False)
         assert not info["takeoff_replan"] and not info["touchdown_replan"] and info["replan_error"] is None
         assert info["flight_time_scale"] is None
         assert abs(info["weighed_mass"] - landing_jump.params.total_mass) < 0.05
@@ -289,8 +289,7 @@ def test_without_a_plan_the_closed_loop_scales_the_flights_clock_and_stands(land
     from biped.engine.trajectory import FLIGHT
     from biped.mujoco.closed_loop import MAX_FLIGHT_RESCALE, closed_loop_landing
 
-    landed, info = closed_loop_landing(landing_jump, None, torque_limit=[80.0, 600.0, 400.0],
-                                       feedback=LANDING_TRACKING)
+    landed, info = closed_loop_landing(landing_jump, None, torque_limit=[80.0, 600.0, 400.0])
     scale = info["flight_time_scale"]
     assert scale is not None and abs(scale - 1) <= MAX_FLIGHT_RESCALE
     run, r = landed.run, landing_jump
@@ -323,8 +322,8 @@ def test_with_the_foot_flat_the_closed_loop_holds_the_ankle_to_its_bound(landing
     what the landing asks for: each step it was asked, the ankle's torque is clipped to it)."""
     from biped.mujoco import closed_loop as cl
 
-    free, _ = cl.closed_loop_landing(landing_jump, None, torque_limit=[80.0, 600.0, 400.0],
-                                     feedback=LANDING_TRACKING, hold_time=0.3, cop_margin=None)
+    free, _ = cl.closed_loop_landing(landing_jump, None, torque_limit=[80.0, 600.0, 400.0], hold_time=0.3,
+                                     cop_margin=None)
     assert np.count_nonzero(np.abs(free.run.torque[free.touchdown:, 0]) > 3.0) > 100  # unbounded: it asks for more
     calls = []
 
@@ -333,7 +332,25 @@ def test_with_the_foot_flat_the_closed_loop_holds_the_ankle_to_its_bound(landing
         return 3.0
 
     monkeypatch.setattr(cl, "ankle_torque_bound", small)
-    landed, _ = cl.closed_loop_landing(landing_jump, None, torque_limit=[80.0, 600.0, 400.0],
-                                       feedback=LANDING_TRACKING, hold_time=0.3)
+    landed, _ = cl.closed_loop_landing(landing_jump, None, torque_limit=[80.0, 600.0, 400.0], hold_time=0.3)
     after = np.abs(landed.run.torque[landed.touchdown:, 0])
     assert len(calls) > 100 and np.count_nonzero(after <= 3.0 + 1e-9) >= len(calls)
+
+
+def test_the_closed_loops_stiffer_flight_ankle_keeps_the_foot_flatter(landing_jump):
+    """CLOSED_LOOP_TRACKING is LANDING_TRACKING with the flight ankle (levelling the foot by its own pitch)
+    five times stiffer: in the closed loop's flight the foot's largest pitch is under half what
+    LANDING_TRACKING's gains leave (measured: a fifth), and the robot stands with either."""
+    from biped.mujoco.closed_loop import CLOSED_LOOP_TRACKING, closed_loop_landing
+
+    assert CLOSED_LOOP_TRACKING.level_foot and CLOSED_LOOP_TRACKING.kp_support == LANDING_TRACKING.kp_support
+    assert CLOSED_LOOP_TRACKING.kp_flight[1:] == LANDING_TRACKING.kp_flight[1:]
+    pitch = []
+    for gains in (LANDING_TRACKING, CLOSED_LOOP_TRACKING):
+        landed, _ = closed_loop_landing(landing_jump, None, torque_limit=[80.0, 600.0, 400.0], hold_time=0.3,
+                                        feedback=gains)
+        run = landed.run
+        flight = slice(int(np.searchsorted(run.t, landing_jump.t[landing_jump.takeoff_index])) + 1, landed.touchdown)
+        pitch.append(float(np.max(np.abs(run.q[flight, 2]))))
+        assert landed.stands
+    assert 0 < pitch[1] < 0.5 * pitch[0]

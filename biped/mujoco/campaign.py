@@ -20,7 +20,8 @@ nominal landing. Each trial's record (:func:`trial`): ``seed``, ``perturbation``
 weights m g, :func:`biped.analysis.checks.averaged_peak`) and ``peak_torque`` (N m by joint).
 
 With ``plan`` (the jump's :class:`biped.engine.landing.LandingPlan`) the trial runs the closed loop of
-:mod:`biped.mujoco.closed_loop` instead: the flight re-planned from the measured takeoff state and the
+:mod:`biped.mujoco.closed_loop` instead (its gains :data:`biped.mujoco.closed_loop.CLOSED_LOOP_TRACKING`: the
+flight's foot levelled five times more stiffly): the flight re-planned from the measured takeoff state and the
 landing re-solved from the measured touchdown; its record adds ``replan`` (what was re-planned, and
 why a re-plan could not be made). ``closed_loop=True`` without a plan (a jump with no landing plan to
 re-plan by, such as the collocation's optimum) runs the same closed loop with the jump's own flight and
@@ -37,6 +38,7 @@ from ..analysis.checks import averaged_peak
 from ..analysis.inverse_dynamics import JOINTS
 from ..analysis.limits import CheckLimits
 from ..engine.trajectory import Trajectory
+from .closed_loop import CLOSED_LOOP_TRACKING, closed_loop_landing
 from .replay import LANDING_TRACKING, landing
 
 #: The ranges of the drawn perturbations (module docstring).
@@ -63,10 +65,8 @@ def trial(trajectory: Trajectory, seed: int, limits: CheckLimits = CheckLimits()
     if plan is None and not closed_loop:
         landed = landing(trajectory, torque_limit=saturation, feedback=LANDING_TRACKING, retime=True, **drawn)
     else:
-        from .closed_loop import closed_loop_landing
-
-        landed, replan = closed_loop_landing(trajectory, plan, torque_limit=saturation, feedback=LANDING_TRACKING,
-                                             **drawn)
+        landed, replan = closed_loop_landing(trajectory, plan, torque_limit=saturation,
+                                             feedback=CLOSED_LOOP_TRACKING, **drawn)
     run = landed.run
     weight = run.params.total_mass * run.params.g  # the perturbed robot's weight
     w = landed.window  # touchdown to the fall (or the end); one sample when it falls on touching down

@@ -10,8 +10,8 @@ contact and the floor force under it.
    feed-forward torques and the hold's static torques. (A robot carrying an unknown payload does the
    same; the campaign's torso mass error is of this kind.)
 
-It runs the planned stance with feed-forward plus joint PD tracking (:data:`biped.mujoco.replay.TRACKING`),
-then
+It runs the planned stance with feed-forward plus joint PD tracking (:data:`CLOSED_LOOP_TRACKING`: in flight
+the ankle levels the foot by its own pitch, stiffly enough that the foot meets the floor flat), then
 
 1. **at the plan's takeoff time** it reads MuJoCo's state (body coordinates and rates, MODEL.md's order)
    and re-plans the flight from it: the landing-aware gap polynomials of the measured takeoff state
@@ -94,9 +94,9 @@ from .replay import (
     HOLD,
     HOLD_STEP,
     HOLD_TIME,
+    LANDING_TRACKING,
     LIFT_HEIGHT,
     REST_SPEED,
-    TRACKING,
     Gains,
     Landing,
     Replay,
@@ -112,6 +112,16 @@ from .replay import (
 )
 
 
+#: The closed loop's joint gains: :data:`~biped.mujoco.replay.LANDING_TRACKING`'s (the foot levelled in
+#: flight by its own pitch) with that flight ankle five times stiffer, kp 100 N m/rad and kd 1 N m s/rad
+#: (natural frequency sqrt(kp / I0) = 173 rad/s on the 0.0033 kg m^2 foot, damping ratio 0.87; RK4 at
+#: 1 ms: kd dt / I0 = 0.3). At kp 20 the light foot swung +-0.17 rad in the collocation optimum's flight
+#: as the leg moved above it, met the floor 0.068 rad off flat, bounced on its toe and came down on its
+#: heel, then slapped flat: 4.67 m g (5 ms mean) against the plan's 3.15. At kp 100 it swings +-0.04
+#: rad and meets the floor 0.014 rad off flat: 3.47 m g (docs/optimal.md). Stiffer is not better: at kp
+#: 1000 (550 rad/s) a 2 ms actuation delay lags the foot's loop by 1.1 rad, and 22 of 40 trials fell.
+CLOSED_LOOP_TRACKING = replace(LANDING_TRACKING, kp_flight=(100.0, *LANDING_TRACKING.kp_flight[1:]),
+                               kd_flight=(1.0, *LANDING_TRACKING.kd_flight[1:]))
 #: The balance gain, rad per m of capture-point error (:func:`capture_offset`, measured less planned): how
 #: far the ankle's reference leans the shank towards the capture point with the foot flat (landing and hold). Campaigns
 #: of safe_jump_far stand 20 of 20 at 2, 4 and 8 (docs/safe-jump.md).
@@ -215,7 +225,7 @@ def placement_reference(reference, qpos, params) -> np.ndarray:
     measured phi3 this is a two-link arm of lengths A1, A2 in (phi1, phi2), solved in closed form on the
     plan's branch of the knee. The joints' references become those of (the plan's phi0, that phi1 and
     phi2, the measured phi3), so the shank and thigh take the plan's place against the CoM, the foot its
-    planned pitch, and the torso takes up the rotation (in flight :data:`~biped.mujoco.replay.LANDING_TRACKING`
+    planned pitch, and the torso takes up the rotation (in flight :data:`CLOSED_LOOP_TRACKING`
     levels the foot by its own pitch). Where the arm cannot reach, the plan's reference is returned
     unchanged."""
     plan_phi = np.cumsum(reference[2:6])
@@ -275,7 +285,8 @@ def estimated_parameters(params, mass: float):
     return params.replace(m3=torso, I3=params.I3 * torso / params.m3)
 
 
-def closed_loop_landing(trajectory: Trajectory, plan: LandingPlan | None, *, torque_limit=None, feedback: Gains = TRACKING,
+def closed_loop_landing(trajectory: Trajectory, plan: LandingPlan | None, *, torque_limit=None,
+                        feedback: Gains = CLOSED_LOOP_TRACKING,
                         hold_time: float = HOLD_TIME, hold: Gains = HOLD, torso_mass_factor: float = 1.0,
                         initial_angle_error=(0.0, 0.0, 0.0), delay: float = 0.0, mu: float | None = None,
                         floor_shift: float = 0.0, balance: float = BALANCE, weighed: bool = True,
@@ -284,7 +295,8 @@ def closed_loop_landing(trajectory: Trajectory, plan: LandingPlan | None, *, tor
     """The jump ``trajectory`` (a landing-aware one, planned with ``plan``) in MuJoCo with the closed loop
     of the module docstring, under the perturbations given (as :func:`biped.mujoco.replay.replay`'s).
 
-    ``balance``: the balance gain, rad/m (0: none); ``weighed``: weigh the robot first (False: the
+    ``feedback``: the joint PD gains (:data:`CLOSED_LOOP_TRACKING`); ``balance``: the balance gain, rad/m
+    (0: none); ``weighed``: weigh the robot first (False: the
     controller's model is the plan's); ``measured_momentum``: the re-planned flight keeps the measured
     H_cm (False: H_cm = 0, the paper's flight); ``cop_margin``: m, the ankle's torque bound with the foot
     flat on the floor (:func:`ankle_torque_bound`; None: the preset's limit only). The four are the module
