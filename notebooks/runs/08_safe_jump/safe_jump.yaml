@@ -3,4 +3,4 @@ distance: 1.0
 seed: 1
 samples: 3000
 limits: h1
-simulations: 250  # a longer search than the 60 s target (about 150 s here): 70 simulations find margin -0.34 where 250 find -0.23
+simulations: 250  # a count, not a time, so that the answer does not depend on the machine (53 s on the last build's, 150 s on a slower one); 70 simulations find margin -0.34 where 250 find -0.23
