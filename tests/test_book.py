@@ -178,7 +178,8 @@ def test_the_verdict_shows_the_safe_and_optimal_jumps_only_when_their_runs_exist
     campaign = [{"seed": s, "perturbation": 0.05, "stands": s != 3, "peak_vertical_grf_mg": 4.0 + s,
                  "peak_torque": {"ankle": 50.0, "knee": 150.0 + s, "hip": 120.0}} for s in range(5)]
     more = {"safe_jump": _jump(foot_horizontal_distance=0.8, checks={"ok": True},
-                               dynamics={"landing": {"stands": True}, "campaign": campaign}),
+                               dynamics={"landing": {"stands": True, "peak_vertical_grf_mg": 3.4712,
+                                                     "grf_window": 0.005}, "campaign": campaign}),
             "optimal_jump": _jump(foot_horizontal_distance=0.9, checks={"ok": True},
                                   solver={"name": "SLSQP", "version": "1.16", "converged": True, "iterations": 41,
                                           "objective": 12.5, "seconds": 3.2})}
@@ -191,6 +192,8 @@ def test_the_verdict_shows_the_safe_and_optimal_jumps_only_when_their_runs_exist
     assert rows["safe_jump"]["stands"] is True and rows["safe_jump"]["checks"] is True
     assert "stands in 4 of 5 perturbed MuJoCo replays" in rows["safe_jump"]["notes"]
     assert "peak vertical force 8.0 m g in them" in rows["safe_jump"]["notes"]
+    assert "MuJoCo's unperturbed landing peaks at 3.47 m g (5 ms mean)" in rows["safe_jump"]["notes"]
+    assert not any("unperturbed" in n for n in rows["config1"]["notes"])  # no force measured, none said
     assert rows["safe_jump"]["campaign"] == (4, 5) and rows["config1"]["campaign"] is None
     assert rows["config1"]["torques"] == (1.0, 179.0, 230.0) and rows["config1"]["powers"] == (1.0, 1400.0, 2600.0)
     # the 5 ms force in weights, the speeds from the checks, the CoM's rise over takeoff

@@ -479,6 +479,11 @@ def verdict_rows(runs: dict) -> list[dict]:
             notes.append(f"falls {fall_time:.2f} s after touchdown in MuJoCo")
         elif stands is False:
             notes.append("cannot stop at touchdown")
+        landing = dynamics.get("landing") if isinstance(dynamics.get("landing"), dict) else {}
+        if _number(landing.get("peak_vertical_grf_mg")) is not None:  # the run's own window, as its checks'
+            window = _number(landing.get("grf_window"))
+            notes.append(f"MuJoCo's unperturbed landing peaks at {landing['peak_vertical_grf_mg']:.2f} m g"
+                         + (f" ({window * 1000:g} ms mean)" if window else ""))
         campaign = _campaign(dynamics)
         if campaign:
             notes.append(f"stands in {campaign['stand']} of {campaign['cases']} perturbed MuJoCo replays")
