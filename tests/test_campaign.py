@@ -354,3 +354,19 @@ def test_the_closed_loops_stiffer_flight_ankle_keeps_the_foot_flatter(landing_ju
         pitch.append(float(np.max(np.abs(run.q[flight, 2]))))
         assert landed.stands
     assert 0 < pitch[1] < 0.5 * pitch[0]
+
+
+def test_a_landings_peak_force_is_the_largest_window_mean_after_touchdown_in_weights(landing_jump):
+    """Landing.peak_vertical_grf_mg: over the samples from touchdown on, the largest mean over the window
+    (averaged_peak) in the replayed robot's weights; at most the raw peak, at least the plain mean, and
+    a window of zero gives the raw peak."""
+    from biped.analysis.checks import averaged_peak
+    from biped.mujoco.closed_loop import closed_loop_landing
+
+    landed, _ = closed_loop_landing(landing_jump, None, torque_limit=[80.0, 600.0, 400.0], hold_time=0.3)
+    run, w = landed.run, landed.window
+    weight = run.params.total_mass * run.params.g
+    peak = landed.peak_vertical_grf_mg(0.005)
+    assert peak == pytest.approx(averaged_peak(run.t[w], run.grf[w, 1], 0.005) / weight, rel=1e-12)
+    assert np.mean(run.grf[w, 1]) / weight <= peak <= np.max(run.grf[w, 1]) / weight
+    assert landed.peak_vertical_grf_mg(0.0) == pytest.approx(np.max(run.grf[w, 1]) / weight, rel=1e-12)

@@ -17,7 +17,7 @@ touchdown earlier than the plan's starts the planned landing then (``retime``). 
 robot measures (the foot's pitch, its contact) and neither knows the perturbation. Whether the robot stands is read from MuJoCo's state, as for the
 nominal landing. Each trial's record (:func:`trial`): ``seed``, ``perturbation``, ``stands``,
 ``peak_vertical_grf_mg`` (the largest 5 ms mean of MuJoCo's vertical floor force after touchdown, in
-weights m g, :func:`biped.analysis.checks.averaged_peak`) and ``peak_torque`` (N m by joint).
+weights m g, :meth:`biped.mujoco.replay.Landing.peak_vertical_grf_mg`) and ``peak_torque`` (N m by joint).
 
 With ``plan`` (the jump's :class:`biped.engine.landing.LandingPlan`) the trial runs the closed loop of
 :mod:`biped.mujoco.closed_loop` instead (its gains :data:`biped.mujoco.closed_loop.CLOSED_LOOP_TRACKING`: the
@@ -34,7 +34,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..analysis.checks import averaged_peak
 from ..analysis.inverse_dynamics import JOINTS
 from ..analysis.limits import CheckLimits
 from ..engine.trajectory import Trajectory
@@ -68,12 +67,8 @@ def trial(trajectory: Trajectory, seed: int, limits: CheckLimits = CheckLimits()
         landed, replan = closed_loop_landing(trajectory, plan, torque_limit=saturation,
                                              feedback=CLOSED_LOOP_TRACKING, **drawn)
     run = landed.run
-    weight = run.params.total_mass * run.params.g  # the perturbed robot's weight
-    w = landed.window  # touchdown to the fall (or the end); one sample when it falls on touching down
-    peak = (averaged_peak(run.t[w], run.grf[w, 1], limits.grf_window) if w.stop - w.start > 1
-            else float(run.grf[w.start, 1])) / weight
     return {"seed": int(seed), "perturbation": drawn, "stands": bool(landed.stands),
-            "peak_vertical_grf_mg": float(peak),
+            "peak_vertical_grf_mg": landed.peak_vertical_grf_mg(limits.grf_window),
             "peak_torque": {j: float(np.max(np.abs(run.torque[:, i]))) for i, j in enumerate(JOINTS)},
             "fall_time": landed.fall_time, **({"replan": replan} if replan is not None else {})}
 

@@ -67,11 +67,12 @@ loop. The robot's fall or standing is judged from MuJoCo's state by the same rul
   behind the heel and fell (docs/optimal.md).
 
 What each part gives, on ``safe_jump_far``'s 20-trial campaign (docs/safe-jump.md, a table of all eight
-combinations): without the ankle's bound (5), the re-plans alone, 8 of 20 stand; with the weighing, the
-measured angular momentum and the balance term, 20 of 20; with the bound, every combination stands 20 of
+combinations): without the ankle's bound (5), the re-plans alone, 11 of 20 stand; with the weighing, the
+measured angular momentum and the balance term, 19 of 20; with the bound, every combination stands 20 of
 20. On the collocation optimum's campaign (docs/optimal.md): 16 of 20 before the
 touchdown was held to the flight's second half and the flight's clock was scaled, 19 of 20 with both,
-20 of 20 with the ankle's bound (5) too (and 40 of 40 on seeds 0-39).
+20 of 20 with the ankle's bound (5) too; with :data:`CLOSED_LOOP_TRACKING`'s stiffer flight ankle, 100 of
+seeds 0-99 (97 with the tracking campaigns' gains) and 99 of seeds 100-199.
 """
 
 from __future__ import annotations
@@ -132,7 +133,7 @@ MIN_PENDULUM_HEIGHT = 0.05
 
 #: m: with the foot flat on the floor the ankle's torque is held to the moment that puts the centre of
 #: pressure this far inside the foot's end (:func:`ankle_torque_bound`). The collocation optimum's campaign
-#: of seeds 0-39 stands 40 of 40 with the bound, 35 of 40 without it (docs/optimal.md).
+#: of seeds 0-39 stands 40 of 40 with the bound, 37 of 40 without it (docs/optimal.md).
 COP_MARGIN = 0.01
 
 

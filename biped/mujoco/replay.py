@@ -33,6 +33,7 @@ from dataclasses import dataclass, field
 import mujoco
 import numpy as np
 
+from ..analysis.checks import averaged_peak
 from ..analysis.inverse_dynamics import JOINTS, joint_loads
 from ..engine.trajectory import FLIGHT, Trajectory
 from ..model.kinematics import PHI, CentreOfMassSamples, X, Y
@@ -606,6 +607,15 @@ class Landing:
         """Samples from touchdown to the fall (or the end)."""
         start = self.touchdown if self.touchdown is not None else len(self.run.t) - 1
         return slice(start, (self.fall + 1) if self.fall is not None else len(self.run.t))
+
+    def peak_vertical_grf_mg(self, averaging: float) -> float:
+        """The largest mean over ``averaging`` s (:func:`biped.analysis.checks.averaged_peak`) of MuJoCo's
+        vertical floor force over :attr:`window`, in weights m g of the robot replayed (perturbed as it
+        was); the one sample's force where the window holds one (a fall on touching down)."""
+        w, run = self.window, self.run
+        force = (averaged_peak(run.t[w], run.grf[w, 1], averaging) if w.stop - w.start > 1
+                 else float(run.grf[w.start, 1]))
+        return float(force) / (run.params.total_mass * run.params.g)
 
     def record(self) -> dict:
         """``stands``, ``fall_time`` (s or None), ``peak_vertical_grf`` (N) and ``peak_torque`` (N m, keyed
