@@ -17,11 +17,15 @@ from .parameters import Parameters
 #: mass (rows: links 1, 2, 3): link i's centre is l1 u1 + ... + l_{i-1} u_{i-1} + (l_i / 2) u_i.
 CHAIN = np.array([[0.5, 0.0, 0.0], [1.0, 0.5, 0.0], [1.0, 1.0, 0.5]])
 
-#: Indices of x_i, y_i, phi_i in q.
+#: Indices of x_i, y_i, phi_i in q (MODEL.md's order of the 12 body coordinates), the one home of these
+#: lists: link i's centre is (q[X[i]], q[Y[i]]) and its angle q[PHI[i]]; ANGLES = (phi1, phi2, phi3), the
+#: shank's, thigh's and torso's.
 X = np.array([0, 3, 6, 9])
 Y = X + 1
 PHI = X + 2
 ANGLES = PHI[1:]
+#: The rates' offset in a state vector (q, qd) of 24: qd's x_i are at X + RATES, say.
+RATES = 12
 
 
 def _chain(params: Parameters) -> np.ndarray:
@@ -68,14 +72,29 @@ def body_accelerations(theta, theta_d, theta_dd, ankle_dd, params: Parameters) -
     return qdd
 
 
+def com_weights(params: Parameters) -> np.ndarray:
+    """Each link's share of the whole-body CoM, m_i / M (4,): x_cm = q[X] @ com_weights (and y, rates)."""
+    return np.asarray(params.masses, dtype=float) / params.total_mass
+
+
+def com_chain(params: Parameters) -> np.ndarray:
+    """The CoM seen from the ankle as a chain, A_j (3,), m: x_cm - x0 = sum_j A_j cos(phi_j) and
+    y_cm - y0 = sum_j A_j sin(phi_j) over the shank, thigh and torso (j = 1, 2, 3), with
+    A_j = sum_i m_i CHAIN[i, j] l_j / M over the links above the ankle (MODEL.md, eqs. (3)-(9))."""
+    lengths = np.asarray(params.lengths[1:], dtype=float)
+    return np.asarray(params.masses[1:], dtype=float) @ (CHAIN * lengths) / params.total_mass
+
+
 def com_offset(theta, params: Parameters) -> np.ndarray:
-    """(x_cm - x0, y_cm - y0), m, (N, 2): the CoM seen from the ankle."""
-    q = body_coordinates(theta, (0.0, 0.0), params)
-    return np.stack([q[:, X] @ params.masses, q[:, Y] @ params.masses], axis=1) / params.total_mass
+    """(x_cm - x0, y_cm - y0), m, (N, 2): the CoM seen from the ankle, from joint angles ``theta`` (N, 3)."""
+    return centre_of_mass(body_coordinates(theta, (0.0, 0.0), params), params)
 
 
 def centre_of_mass(q, params: Parameters) -> np.ndarray:
-    """(x_cm, y_cm), m, (N, 2), from q (N, 12); also CoM velocity from qd, acceleration from qdd."""
+    """(x_cm, y_cm), m, (N, 2), from q (N, 12) or (12,); also CoM velocity from qd, acceleration from qdd.
+
+    The mass-weighted sum over M (exact to rounding; :func:`com_weights`' form q @ (m / M) may differ in
+    the last bit, and each caller keeps the form its results were computed with)."""
     q = np.atleast_2d(q)
     return np.stack([q[:, X] @ params.masses, q[:, Y] @ params.masses], axis=1) / params.total_mass
 
