@@ -29,6 +29,7 @@ the derivation's target ``eq-N`` (the ``<a id="eq-N">`` anchors of ``notebooks/0
 
 from __future__ import annotations
 
+import argparse
 import html
 import json
 import os
@@ -297,6 +298,7 @@ def build(reports: Path, quiet: bool = True) -> None:
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 2:
-        sys.exit(__doc__)
-    build(Path(sys.argv[1]))
+    parser = argparse.ArgumentParser(prog="tools/book.py", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("reports", type=Path, metavar="REPORTS_DIR", help="the report build (results.json, notebooks/)")
+    build(parser.parse_args().reports)

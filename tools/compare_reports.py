@@ -11,6 +11,7 @@ count per folder; exits 1 when anything differs.
 
 from __future__ import annotations
 
+import argparse
 import sys
 from collections import Counter
 from pathlib import Path
@@ -66,10 +67,12 @@ def compare(a: Path, b: Path) -> list[str]:
 
 
 def main(argv: list[str]) -> int:
-    if len(argv) != 2:
-        print(__doc__, file=sys.stderr)
-        return 2
-    a, b = (Path(x) for x in argv)
+    parser = argparse.ArgumentParser(prog="tools/compare_reports.py", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("a", type=Path, metavar="REPORTS_A", help="one report build (a folder with results.json)")
+    parser.add_argument("b", type=Path, metavar="REPORTS_B", help="the other")
+    options = parser.parse_args(argv)  # a wrong command line: the usage and exit status 2
+    a, b = options.a, options.b
     for folder in (a, b):
         if not (folder / "results.json").is_file():
             print(f"{folder}: no results.json (not a report build)", file=sys.stderr)

@@ -11,14 +11,14 @@ The folder is made beside its target and moved into place, so a reader never see
 
 from __future__ import annotations
 
+import argparse
+import importlib.util
 import os
 import shutil
-import sys
 from pathlib import Path
 
-import jupyter_server_mathjax
-
-SOURCE = Path(jupyter_server_mathjax.__file__).resolve().parent / "static"
+# the package's folder, found without importing the package (whose import loads all of Jupyter Server)
+SOURCE = Path(importlib.util.find_spec("jupyter_server_mathjax").origin).resolve().parent / "static"
 
 LEFT_OUT = ("localization", "jax/output/SVG", "extensions/a11y", "test", "unpacked", "docs")
 
@@ -51,6 +51,7 @@ def copy(target: Path) -> None:
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 2:
-        sys.exit(__doc__)
-    copy(Path(sys.argv[1]))
+    parser = argparse.ArgumentParser(prog="tools/copy_mathjax.py", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("target", type=Path, metavar="REPORTS_DIR/mathjax", help="the folder made (replaced whole)")
+    copy(parser.parse_args().target)

@@ -12,6 +12,7 @@ notebook imports reruns nothing. ``DEPS_index`` is the same for the front page's
 
 from __future__ import annotations
 
+import argparse
 import ast
 import sys
 from pathlib import Path
@@ -46,6 +47,7 @@ def main(folder: str) -> str:
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 2:
-        sys.exit(__doc__)
-    sys.stdout.write(main(sys.argv[1]))
+    parser = argparse.ArgumentParser(prog="tools/notebook_deps.py", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("folder", metavar="NOTEBOOKS_DIR", help="the folder of the notebooks NN_name.ipynb")
+    sys.stdout.write(main(parser.parse_args().folder))

@@ -60,8 +60,9 @@ def table(reports: Path, top: int = 3) -> str:
 
 
 if __name__ == "__main__":
-    parser = argparse.ArgumentParser(prog="tools/report_timings.py", description=__doc__.split("\n\n")[0])
-    parser.add_argument("reports", type=Path, metavar="REPORTS_DIR")
+    parser = argparse.ArgumentParser(prog="tools/report_timings.py", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("reports", type=Path, metavar="REPORTS_DIR", help="a report build (its notebooks/)")
     parser.add_argument("--cells", type=int, default=3, metavar="N", help="slowest cells shown per run (default 3)")
     options = parser.parse_args()
     try:

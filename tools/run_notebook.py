@@ -28,6 +28,7 @@ error, and exits 1.
 
 from __future__ import annotations
 
+import argparse
 import ast
 import contextlib
 import json
@@ -344,12 +345,26 @@ def main(notebook: str, parameters_file: str, reports: str) -> int:
     return 0
 
 
+def parse_args(argv: list[str]) -> argparse.Namespace:
+    """The command line of the module docstring: ``check RUNS_DIR REPORTS_DIR`` or ``[run] NOTEBOOK RUN.yaml
+    REPORTS_DIR`` (``run`` may be left out); a wrong one exits 2 with the usage."""
+    parser = argparse.ArgumentParser(prog="tools/run_notebook.py", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    commands = parser.add_subparsers(dest="command", required=True, metavar="{check,run}")
+    checking = commands.add_parser("check", help="vet every run file and tidy the reports (before any notebook runs)")
+    checking.add_argument("runs", metavar="RUNS_DIR", help="notebooks/runs: one folder per notebook of run files")
+    checking.add_argument("reports", metavar="REPORTS_DIR", help="the reports folder")
+    running = commands.add_parser("run", help="execute one notebook with one run file (the default command)")
+    running.add_argument("notebook", metavar="NOTEBOOK", help="the notebook, NN_name.ipynb")
+    running.add_argument("run_file", metavar="RUN.yaml", help="its run file (the run's name is the file's)")
+    running.add_argument("reports", metavar="REPORTS_DIR", help="the reports folder")
+    if argv and argv[0] not in ("check", "run") and not argv[0].startswith("-"):
+        argv = ["run", *argv]
+    return parser.parse_args(argv)
+
+
 if __name__ == "__main__":
-    arguments = sys.argv[1:]
-    if arguments[:1] == ["check"] and len(arguments) == 3:
-        sys.exit(check(*arguments[1:]))
-    if arguments[:1] == ["run"]:
-        arguments = arguments[1:]
-    if len(arguments) != 3:
-        sys.exit(__doc__)
-    sys.exit(main(*arguments))
+    options = parse_args(sys.argv[1:])
+    if options.command == "check":
+        sys.exit(check(options.runs, options.reports))
+    sys.exit(main(options.notebook, options.run_file, options.reports))

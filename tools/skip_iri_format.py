@@ -11,3 +11,9 @@ a machine without the package.
 import sys
 
 sys.modules.setdefault("rfc3987_syntax", None)
+
+if __name__ == "__main__":  # a module to import, not a command: --help says so
+    import argparse
+
+    argparse.ArgumentParser(prog="tools/skip_iri_format.py", description=__doc__,
+                            formatter_class=argparse.RawDescriptionHelpFormatter).parse_args()
