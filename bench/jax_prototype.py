@@ -54,6 +54,7 @@ def build(jax, params, ns_max: int, nf_max: int):
 
     from biped.engine import phases
     from biped.model import gap
+    from biped.model.kinematics import com_chain
 
     source = (ROOT / "biped" / "model" / "generated" / "scalar.py").read_text().replace("from math import cos, sin",
                                                                                "from jax.numpy import cos, sin")
@@ -61,11 +62,7 @@ def build(jax, params, ns_max: int, nf_max: int):
     exec(compile(source, "scalar.py (jax)", "exec"), generated)
     c = tuple(float(v) for v in params.model_constants)
     g = params.g
-    lengths = params.lengths[1:]
-    chain = [[0.5 * lengths[0], 0.0, 0.0], [lengths[0], 0.5 * lengths[1], 0.0], [lengths[0], lengths[1], 0.5 * lengths[2]]]
-    masses = params.masses
-    m = sum(masses)
-    K = [sum(masses[i + 1] * chain[i][j] for i in range(3)) / m for j in range(3)]  # CoM from the ankle, per u_j
+    K = com_chain(params).tolist()  # CoM from the ankle, per u_j
 
     def solve(entries):
         A = jnp.stack([jnp.asarray(e, dtype=jnp.float64) for e in entries[:9]]).reshape(3, 3)

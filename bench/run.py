@@ -51,6 +51,7 @@ from biped.analysis.batch import simulate_batch  # noqa: E402
 from biped.errors import JumpError  # noqa: E402
 from biped.engine.jump import simulate  # noqa: E402
 from biped.engine.kernel_api import kernel_constants  # noqa: E402
+from biped.model.kinematics import centre_of_mass  # noqa: E402
 from biped.model.parameters import Parameters  # noqa: E402
 from biped.model.profiles import CORNER, END_VALUE  # noqa: E402
 from biped.engine.outcomes import OUTCOMES  # noqa: E402
@@ -84,7 +85,7 @@ def solve_ivp_jump(params: Parameters, method: str, tol: float) -> tuple[dict, i
     c = tuple(float(v) for v in params.model_constants)
     k = kernel.reduced_constants(c)
     g, Ts, end = params.g, params.Ts, END_VALUE[params.profile]
-    _, _, chain, _, masses, _, _ = kernel_constants(params)
+    _, _, chain, _, _, _, _ = kernel_constants(params)
     calls = 0
 
     def stance(t, x):
@@ -105,9 +106,7 @@ def solve_ivp_jump(params: Parameters, method: str, tol: float) -> tuple[dict, i
     q, qd, qdd = np.zeros((1, 12)), np.zeros((1, 12)), np.zeros((1, 12))
     s, co = kernel._trig(x[0], x[1], x[2])
     kernel._fill(q, qd, qdd, 0, x[0], x[1], x[2], s, co, x[3], x[4], x[5], 0.0, 0.0, 0.0, chain)
-    m = masses.sum()
-    ox, oy = q[0, [0, 3, 6, 9]] @ masses / m, q[0, [1, 4, 7, 10]] @ masses / m
-    vx, vy = qd[0, [0, 3, 6, 9]] @ masses / m, qd[0, [1, 4, 7, 10]] @ masses / m
+    (ox, oy), (vx, vy) = centre_of_mass(q, params)[0], centre_of_mass(qd, params)[0]
     co = kernel.gap_coefficients(ox, oy, vx, vy, g, params.kappa_x, params.kappa_y)
     Tf = co[0]
     rx, ry = (co[2], 2 * co[3], 3 * co[4], 4 * co[5]), (co[7], 2 * co[8], 3 * co[9], 4 * co[10], 5 * co[11])
@@ -126,7 +125,7 @@ def solve_ivp_jump(params: Parameters, method: str, tol: float) -> tuple[dict, i
         raise JumpError(solution.message, "flight", Ts)
     th = solution.y[:, -1]
     kernel._fill(q, qd, qdd, 0, th[0], th[1], th[2], *kernel._trig(th[0], th[1], th[2]), *[0.0] * 6, chain)
-    landing_offset = q[0, [0, 3, 6, 9]] @ masses / m
+    landing_offset = centre_of_mass(q, params)[0, 0]
     return {"takeoff_com_x": ox, "takeoff_com_y": oy, "takeoff_com_velocity_x": vx, "takeoff_com_velocity_y": vy,
             "flight_time": Tf, "foot_horizontal_distance": ox + vx * Tf - landing_offset}, calls
 

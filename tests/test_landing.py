@@ -10,8 +10,8 @@ import pytest
 from biped.errors import UnreachableMotionError
 from biped.model.gap import GapPolynomials, aimed_landing_gap, landing_aware
 from biped.engine.jump import simulate
-from biped.engine.landing import (LandingPlan, VerticalProfile, capture_gap, com_rates, divergent_component,
-                           landing_times, simulate_landing)
+from biped.engine.landing import LandingPlan, simulate_landing
+from biped.engine.landing_profile import VerticalProfile, capture_gap, com_rates, divergent_component, landing_times
 from biped.model.parameters import Parameters
 from biped.analysis.records import jump_record
 from biped.engine.rk4 import integrate
@@ -91,7 +91,7 @@ def test_landing_aware_gap_solves_the_derived_conditions():
 
 def test_eq13_gives_the_landings_com_equation():
     # eq. (13) for a rigid translation of the robot (every link accelerating at (ax, ay)):
-    # m (x_cm ay - y_cm ax) + m g x_cm = 0, so ax = x_cm (ay + g) / y_cm (biped.engine.landing.com_rates)
+    # m (x_cm ay - y_cm ax) + m g x_cm = 0, so ax = x_cm (ay + g) / y_cm (biped.engine.landing_profile.com_rates)
     import sympy as sp
     from biped.model import equations as eq
     ax, ay = sp.symbols("ax ay", real=True)

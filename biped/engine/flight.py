@@ -14,7 +14,7 @@ import numpy as np
 from ..errors import SingularSystemError, UnreachableMotionError
 from ..model.gap import GapPolynomials, horner
 from ..model.generated import batched, scalar
-from ..model.kinematics import centre_of_mass
+from ..model.kinematics import ANGLES, centre_of_mass
 from ..model.parameters import Parameters
 from .linear_systems import MAX_CONDITION, solve_dense
 from .phases import ballistic_com, flight_steps
@@ -93,7 +93,7 @@ def simulate_flight(params: Parameters, takeoff: PhaseMotion, formulation: str =
                 raise SingularSystemError("flight", t0 + s, condition, formulation)
             return [w0, w1, w2]
 
-        theta = integrate_phase(rates, tau, q0[[5, 8, 11]], "flight", t_offset=t0, floats=True)
+        theta = integrate_phase(rates, tau, q0[ANGLES], "flight", t_offset=t0, floats=True)
         theta_d, condition = solve3_batched(system(batched.flight_reduced(theta.T, gx_d, gy_d, c)))
         check_conditions(condition, t0 + tau, "flight", formulation)
         theta_dd, condition = solve3_batched(batched.flight_reduced_acceleration(theta.T, theta_d.T, gx_dd, gy_dd, c))

@@ -20,6 +20,7 @@ import numpy as np
 
 from ..errors import UnresolvedMotionError
 from ..model.gap import GapPolynomials
+from ..model.kinematics import ANGLES, centre_of_mass
 from ..model.parameters import Parameters
 from ..model.profiles import end_value
 from . import kernel, phases
@@ -38,11 +39,8 @@ def _integration_error(info, error, params: Parameters) -> dict:
 
 def _trajectory(t, q, qd, qdd, takeoff, params, formulation, integration_error=None) -> Trajectory:
     phase = np.where(np.arange(len(t)) <= takeoff, STANCE, FLIGHT).astype(np.int8)
-    masses = np.asarray(params.masses)
-    com, v = q[takeoff, [0, 3, 6, 9]] @ masses, qd[takeoff, [0, 3, 6, 9]] @ masses
-    comy, vy = q[takeoff, [1, 4, 7, 10]] @ masses, qd[takeoff, [1, 4, 7, 10]] @ masses
-    m = params.total_mass
-    gap = GapPolynomials.solve(com / m - q[takeoff, 0], comy / m - q[takeoff, 1], v / m, vy / m, params.g,
+    com, v = centre_of_mass(q[takeoff], params)[0], centre_of_mass(qd[takeoff], params)[0]
+    gap = GapPolynomials.solve(com[0] - q[takeoff, 0], com[1] - q[takeoff, 1], v[0], v[1], params.g,
                                params.kappa_x, params.kappa_y)
     return Trajectory(t=t, q=q, qd=qd, qdd=qdd, phase=phase, params=params, gap=gap, formulation=formulation,
                       integration_error=integration_error)
@@ -156,7 +154,7 @@ def landing_outcomes(trajectory: Trajectory) -> np.ndarray:
     info = r.landing_info
     return np.concatenate([r.summary_array[ESTIMATED], r.com[k] - r.foot[k], r.com_velocity[k],
                            [info.profile.drop, r.t[-1] - r.t[k], r.com[-1, 0] - r.foot[-1, 0], r.com[-1, 1]],
-                           r.q[-1, [5, 8, 11]]])
+                           r.q[-1, ANGLES]])
 
 
 def _landing_once(params: Parameters, formulation: str, landing) -> Trajectory:

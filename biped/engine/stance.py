@@ -22,7 +22,7 @@ import numpy as np
 
 from ..errors import JumpError, SingularSystemError, UnreachableMotionError
 from ..model.generated import batched, scalar
-from ..model.kinematics import body_coordinates
+from ..model.kinematics import body_coordinates, centre_of_mass
 from ..model.parameters import Parameters
 from ..model.profiles import (
     com_acceleration,
@@ -90,7 +90,7 @@ def check_takeoff_velocity(motion: PhaseMotion, params: Parameters, formulation:
     means a stance so close to singular that the result cannot be trusted (it would give a flight of
     any length).
     """
-    vy = float(np.asarray(params.masses) @ motion.qd[-1, [1, 4, 7, 10]] / params.total_mass)
+    vy = float(centre_of_mass(motion.qd[-1], params)[0, 1])
     planned = com_vertical_velocity(params.Ts, params.Ts, params.g, params.profile)
     if not abs(vy - planned) <= 1e-6 * max(abs(planned), 1.0):
         raise UnreachableMotionError(

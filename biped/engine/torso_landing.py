@@ -8,7 +8,7 @@ the paper's kinematic method with three other prescribed quantities. In coordina
 fixed, flat foot (x, y = CoM minus foot centre, m; the foot centre is the ankle), s = time since
 touchdown:
 
-- (a) the CoM's height y(s): the landing's :class:`biped.engine.landing.VerticalProfile` (from the
+- (a) the CoM's height y(s): the landing's :class:`biped.engine.landing_profile.VerticalProfile` (from the
   touchdown height and velocity with yddot = -g, R_y = 0 at touchdown, down by ``drop`` to rest);
 - (b) its horizontal offset x(s) (:class:`PolynomialPath`): a degree-6 polynomial from the touchdown
   offset and velocity with xddot = 0 and x''' = x y''' / y (R = 0 at touchdown and, as it rises, along
@@ -47,9 +47,11 @@ import numpy as np
 
 from ..errors import SingularSystemError, UnreachableMotionError
 from ..model.generated import batched, scalar
-from ..model.kinematics import body_accelerations, body_coordinates, body_velocities, com_offset
+from ..model.kinematics import (ANGLES, body_accelerations, body_coordinates, body_velocities, centre_of_mass,
+                                com_offset)
 from ..model.parameters import Parameters
 from ..model.zmp import ground_reaction_force, zmp_x
+from .landing_profile import VerticalProfile, corner_times
 from .stance import PhaseMotion, integrate_phase
 
 #: How long the landing holds its rest state after every path has ended, s (samples at rest for the checks).
@@ -110,7 +112,7 @@ class PolynomialPath:
 
 @dataclass(frozen=True)
 class TorsoPaths:
-    """The three prescribed paths of the landing: ``vertical`` (:class:`biped.engine.landing.VerticalProfile`),
+    """The three prescribed paths of the landing: ``vertical`` (:class:`biped.engine.landing_profile.VerticalProfile`),
     ``horizontal`` and ``torso`` (:class:`PolynomialPath`)."""
 
     vertical: object
@@ -177,30 +179,28 @@ def project(theta, target, params: Parameters, s: float, t_offset: float = 0.0) 
                                  "landing", t_offset + s)
 
 
-def simulate_torso_landing(params: Parameters, flight: PhaseMotion, plan, times_for, vertical_profile) -> tuple:
+def simulate_torso_landing(params: Parameters, flight: PhaseMotion, plan) -> tuple:
     """The torso-pitch landing from the last flight sample (touchdown); returns (PhaseMotion relative to
-    the foot, :class:`TorsoPaths`). ``times_for(paths)`` gives the sample times (s since touchdown),
-    ``vertical_profile`` is :meth:`biped.engine.landing.VerticalProfile.solve` (passed in: that module
-    calls this one).
+    the foot, :class:`TorsoPaths`). ``plan``: the :class:`biped.engine.landing.LandingPlan` (with
+    ``torso``). Samples at ``params.dt`` between the paths' corners (:func:`landing_times`).
 
     Raises :class:`UnreachableMotionError` if the legs cannot follow the paths, R_y < 0 or the ZMP
     leaves the foot (:func:`check_support`); :class:`SingularSystemError` if J is singular (knee straight).
     """
     qT, qdT, tT = flight.q[-1], flight.qd[-1], float(flight.t[-1])
-    theta, theta_d = qT[[5, 8, 11]].astype(float), qdT[[5, 8, 11]].astype(float)
+    theta, theta_d = qT[ANGLES].astype(float), qdT[ANGLES].astype(float)
     q0 = body_coordinates(theta, np.zeros(2), params)[0]
     qd0 = body_velocities(theta, theta_d, np.zeros(2), params)[0]
-    m = np.asarray(params.masses)
-    x0, y0 = float(m @ q0[[0, 3, 6, 9]] / params.total_mass), float(m @ q0[[1, 4, 7, 10]] / params.total_mass)
-    vx0, vy0 = float(m @ qd0[[0, 3, 6, 9]] / params.total_mass), float(m @ qd0[[1, 4, 7, 10]] / params.total_mass)
-    vertical = vertical_profile(y0, vy0, params.g, plan.drop, plan.rise, plan.rise_time)
+    x0, y0 = map(float, centre_of_mass(q0, params)[0])
+    vx0, vy0 = map(float, centre_of_mass(qd0, params)[0])
+    vertical = VerticalProfile.solve(y0, vy0, params.g, plan.drop, plan.rise, plan.rise_time)
     horizontal = horizontal_path(x0, vx0, vertical, plan.settle_time)
     rest = float(theta[2]) if plan.torso == "hold" else float(plan.torso)
     torso = PolynomialPath.solve((float(theta[2]), float(theta_d[2]),
                                   touchdown_torso_acceleration(theta, theta_d, params)), (rest, 0.0, 0.0),
                                  plan.settle_time if plan.torso_time is None else plan.torso_time)
     paths = TorsoPaths(vertical, horizontal, torso)
-    times = times_for(paths)
+    times = landing_times(paths, params.dt)
 
     def rates(s, th):
         J = jacobian(th, params)
@@ -236,6 +236,13 @@ def simulate_torso_landing(params: Parameters, flight: PhaseMotion, plan, times_
     qdd = body_accelerations(th, thd, thdd, np.zeros(2), params)
     check_support(q, qdd, params, tT + times)
     return PhaseMotion(tT + times, q, qd, qdd), paths
+
+
+def landing_times(paths: TorsoPaths, dt: float) -> np.ndarray:
+    """Sample times since touchdown, s: to :data:`REST_HOLD` after the last path ends, ``dt`` (s) apart or
+    less, no RK4 step straddling a corner of a path (:func:`biped.engine.landing_profile.corner_times`)."""
+    return corner_times(sorted({0.0, paths.vertical.T1, paths.vertical.end, paths.horizontal.T, paths.torso.T,
+                                paths.end + REST_HOLD}), dt)
 
 
 def check_support(q, qdd, params: Parameters, times) -> None:

@@ -9,6 +9,7 @@ import numpy as np
 
 from ..model.gap import GapPolynomials
 from ..model.kinematics import (
+    X,
     CentreOfMassSamples,
     centre_of_mass,
     joint_constraint_residuals,
@@ -97,7 +98,7 @@ class Trajectory(CentreOfMassSamples):
         minus the landing foot's x0 in the landing phase (eqs. 13-14 hold about the foot centre)."""
         q = np.array(self.q)
         shift = np.where(self.landing, self.q[self.touchdown_index, 0], 0.0)
-        q[:, [0, 3, 6, 9]] -= shift[:, None]
+        q[:, X] -= shift[:, None]
         return q
 
     @property

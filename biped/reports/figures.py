@@ -23,7 +23,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from ..io.files import write_atomically  # noqa: E402
-from ..model.kinematics import joint_points  # noqa: E402
+from ..model.kinematics import X, joint_points  # noqa: E402
 
 LINK_COLOURS = {"foot": "#4d4d4d", "shank": "#1f77b4", "thigh": "#2ca02c", "torso": "#d62728"}
 
@@ -162,7 +162,7 @@ def fig_jump_sticks(trajectory, title: str, count: int = 9, extent=JUMP_EXTENT):
     ax.plot(r.com[:, 0], r.com[:, 1], "k--", lw=1, label="CoM path")
     ax.plot(r.foot[:, 0], r.foot[:, 1], ":", color="0.3", lw=1, label="foot path")
     if extent is None:
-        xmin, xmax = float(np.min(r.q[:, [0, 3, 6, 9]])) - 0.5, float(np.max(r.q[:, [0, 3, 6, 9]])) + 0.5
+        xmin, xmax = float(np.min(r.q[:, X])) - 0.5, float(np.max(r.q[:, X])) + 0.5
     else:
         xmin, xmax = extent[:2]
     _ground(ax, xmin, xmax)
