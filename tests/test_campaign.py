@@ -6,7 +6,8 @@ from biped.engine.jump import simulate
 from biped.engine.landing import LandingPlan
 from biped.model.parameters import Parameters
 from biped.mujoco import campaign as cp
-from biped.mujoco.replay import LANDING_TRACKING, replay
+from biped.mujoco.gains import LANDING_TRACKING
+from biped.mujoco.replay import replay
 
 
 def test_perturbations_are_seeded_and_within_their_ranges():
@@ -70,7 +71,7 @@ def test_closed_loop_replans_and_stands_nominally(landing_jump):
 
 
 def test_the_levelled_foot_lands_flat_when_the_leg_is_off_the_plan(landing_jump):
-    from biped.mujoco.replay import TRACKING, Gains
+    from biped.mujoco.gains import TRACKING, Gains
 
     error = (0.02, -0.02, 0.02)  # rad on phi1, phi2, phi3 at the start: the whole body turns in flight
     pitch = {}
@@ -104,7 +105,8 @@ def test_an_early_touchdown_starts_the_landing_and_a_late_one_keeps_the_clock(la
 
 
 def test_a_torso_turned_by_the_plan_is_not_a_fall():
-    from biped.mujoco.replay import FALL_PITCH, Replay, fallen
+    from biped.mujoco.sim import Replay
+    from biped.mujoco.verdict import FALL_PITCH, fallen
 
     n = 50
     q = np.zeros((n, 12))
@@ -121,9 +123,9 @@ def test_a_torso_turned_by_the_plan_is_not_a_fall():
 
 
 def test_the_robot_weighs_itself_and_the_controller_puts_the_difference_on_the_torso(landing_jump):
-    from biped.mujoco.closed_loop import estimated_parameters, weigh
+    from biped.mujoco.weighing import estimated_parameters, weigh
     from biped.mujoco.mjcf import build, generalized
-    from biped.mujoco.replay import static_torques
+    from biped.mujoco.sim import static_torques
 
     p = landing_jump.params
     posture = generalized(landing_jump.q[-1])[0]  # the landing's rest: the CoM over the foot
@@ -142,7 +144,7 @@ def test_the_robot_weighs_itself_and_the_controller_puts_the_difference_on_the_t
 
 def test_the_capture_offset_is_the_pendulums_resting_point():
     from biped.model.kinematics import body_coordinates, body_velocities, centre_of_mass
-    from biped.mujoco.closed_loop import capture_offset
+    from biped.mujoco.balance import capture_offset
 
     p = Parameters()
     theta, rates = np.array([1.2, 2.0, 1.4]), np.array([0.3, -0.5, 0.2])
@@ -187,7 +189,7 @@ def test_the_foot_placement_keeps_the_ankle_where_the_plan_has_it_seen_from_the_
     turned, shank and thigh angles that put the ankle at the plan's place against the CoM, the knee bent
     the same way."""
     from biped.model.kinematics import com_offset
-    from biped.mujoco.closed_loop import placement_reference
+    from biped.mujoco.placement import placement_reference
 
     p = Parameters.configuration(1)
     plan = np.array([0.3, 0.4, 0.05, 1.1, 1.2, -0.7])  # MuJoCo's qpos: foot x, y, pitch, ankle, knee, hip
@@ -234,7 +236,7 @@ def test_the_flight_time_scale_is_the_ballistic_coms_descent_over_the_plans():
     plan's flight time, (vy + sqrt(vy^2 + 2 g (y - y_td))) / g / T; bounded by 1 +- MAX_FLIGHT_RESCALE;
     1 where the CoM would never be at that height."""
     from biped.model.kinematics import Y, centre_of_mass
-    from biped.mujoco.closed_loop import MAX_FLIGHT_RESCALE, flight_time_scale
+    from biped.mujoco.placement import MAX_FLIGHT_RESCALE, flight_time_scale
 
     r = simulate(Parameters.configuration(1))
     p, k = r.params, r.takeoff_index
@@ -258,19 +260,20 @@ def test_the_flight_time_scale_is_the_ballistic_coms_descent_over_the_plans():
 
 
 def test_the_rescaled_flight_keeps_the_stance_and_shifts_the_landing_whole(landing_jump):
-    """_rescaled_flight: the stance's samples unchanged; the flight's times scaled from takeoff, its rates
+    """rescaled_flight: the stance's samples unchanged; the flight's times scaled from takeoff, its rates
     over the scale; the landing's samples shifted by the flight's change, their spacing and values kept;
     scale 1 changes nothing."""
     from biped.engine.trajectory import FLIGHT, LANDING
-    from biped.mujoco.closed_loop import _plan_arrays, _rescaled_flight
+    from biped.mujoco.placement import rescaled_flight
+    from biped.mujoco.plan import plan_arrays
 
-    arrays = _plan_arrays(landing_jump)
+    arrays = plan_arrays(landing_jump)
     t, qpos, qvel, tau, phase, xi = arrays
     takeoff = float(landing_jump.t[landing_jump.takeoff_index])
-    for a, b in zip(_rescaled_flight(arrays, takeoff, 1.0), arrays):
+    for a, b in zip(rescaled_flight(arrays, takeoff, 1.0), arrays):
         assert np.array_equal(a, b)
     scale = 0.9
-    t2, qpos2, qvel2, tau2, phase2, xi2 = _rescaled_flight(arrays, takeoff, scale)
+    t2, qpos2, qvel2, tau2, phase2, xi2 = rescaled_flight(arrays, takeoff, scale)
     before, flight, landing = t <= takeoff, (phase == FLIGHT) & (t > takeoff), phase == LANDING
     assert np.array_equal(t2[before], t[before]) and np.array_equal(qvel2[before], qvel[before])
     assert np.allclose(t2[flight] - takeoff, scale * (t[flight] - takeoff), rtol=0, atol=1e-12)
@@ -287,7 +290,8 @@ def test_without_a_plan_the_closed_loop_scales_the_flights_clock_and_stands(land
     """With the flight's clock scaled (the default without a plan): the samples to takeoff are the plan's,
     the flight's are on the clock scaled by the measured takeoff's flight_time_scale, and the robot stands."""
     from biped.engine.trajectory import FLIGHT
-    from biped.mujoco.closed_loop import MAX_FLIGHT_RESCALE, closed_loop_landing
+    from biped.mujoco.closed_loop import closed_loop_landing
+    from biped.mujoco.placement import MAX_FLIGHT_RESCALE
 
     landed, info = closed_loop_landing(landing_jump, None, torque_limit=[80.0, 600.0, 400.0])
     scale = info["flight_time_scale"]
@@ -304,7 +308,7 @@ def test_without_a_plan_the_closed_loop_scales_the_flights_clock_and_stands(land
 def test_the_ankle_torque_bound_is_the_moment_of_a_centre_of_pressure_inside_the_foot():
     """ankle_torque_bound: R_y (l0 / 2 - margin), zero for a floor that does not push, and a margin
     outside [0, l0 / 2) refused by name."""
-    from biped.mujoco.closed_loop import COP_MARGIN, ankle_torque_bound
+    from biped.mujoco.balance import COP_MARGIN, ankle_torque_bound
 
     p = Parameters.configuration(1)
     weight = p.total_mass * p.g
@@ -341,7 +345,8 @@ def test_the_closed_loops_stiffer_flight_ankle_keeps_the_foot_flatter(landing_ju
     """CLOSED_LOOP_TRACKING is LANDING_TRACKING with the flight ankle (levelling the foot by its own pitch)
     five times stiffer: in the closed loop's flight the foot's largest pitch is under half what
     LANDING_TRACKING's gains leave (measured: a fifth), and the robot stands with either."""
-    from biped.mujoco.closed_loop import CLOSED_LOOP_TRACKING, closed_loop_landing
+    from biped.mujoco.closed_loop import closed_loop_landing
+    from biped.mujoco.gains import CLOSED_LOOP_TRACKING
 
     assert CLOSED_LOOP_TRACKING.level_foot and CLOSED_LOOP_TRACKING.kp_support == LANDING_TRACKING.kp_support
     assert CLOSED_LOOP_TRACKING.kp_flight[1:] == LANDING_TRACKING.kp_flight[1:]

@@ -4,6 +4,8 @@ import numpy as np
 import pytest
 
 from biped.mujoco import replay as mr
+from biped.mujoco.plan import interpolate
+from biped.mujoco.verdict import FALL_PITCH, REST_SPEED
 from biped.analysis.inverse_dynamics import joint_loads
 
 from conftest import jump
@@ -16,7 +18,7 @@ def config1():
 
 @pytest.mark.parametrize("case", ["config1-paper", "config2-zero-force"])
 def test_mujoco_inverse_dynamics_equals_ours(case):
-    """mj_inverse on our exact accelerations: joint torques to 1e-6 N m (measured 1.7e-12), the root's
+    """mj_inverse on our exact accelerations: joint torques to 1e-6 N m, the root's
     generalised force is our ground reaction (1e-6 N) and no moment about the ankle (ZMP there)."""
     trajectory = jump(case)
     ident = mr.inverse_dynamics(trajectory)
@@ -27,7 +29,7 @@ def test_mujoco_inverse_dynamics_equals_ours(case):
 
 
 def test_open_loop_replay_of_configuration_1_follows_the_plan(config1):
-    """Our torques only: the CoM within 2 mm of the plan to touchdown (measured 0.11 mm), foot travel
+    """Our torques only: the CoM within 2 mm of the plan to touchdown, foot travel
     and touchdown as planned, friction used as planned, the centre of pressure at the ankle."""
     run = mr.replay(config1, hold_time=mr.SETTLE_TIME)
     c = mr.compare(run, config1)
@@ -59,7 +61,7 @@ def test_the_papers_landing_falls_as_mujoco_shows(config1):
     assert not landed.stands and landed.fall is not None
     after = slice(landed.fall, None)
     assert run.other_contact[after].any()  # a link on the floor
-    assert run.q[-1, 11] - run.q[run.plan_end, 11] < -mr.FALL_PITCH  # pitched forward (clockwise)
+    assert run.q[-1, 11] - run.q[run.plan_end, 11] < -FALL_PITCH  # pitched forward (clockwise)
     record = landed.record()
     assert 0 < record["fall_time"] < 1.0
     weight = run.params.total_mass * run.params.g
@@ -145,7 +147,7 @@ def test_torques_across_a_phase_change_are_the_new_phases():
     t = np.array([0.0, 1.0, 2.0, 3.0, 4.0])
     values = np.array([[0.0], [1.0], [10.0], [11.0], [12.0]])  # phase 0 up to t = 1, then a jump
     phase = np.array([0, 0, 1, 1, 1])
-    got = mr._phase_aware_interpolation(t, values, phase, [0.5, 1.5, 2.5, 9.0])[:, 0]
+    got = interpolate(t, values, phase, [0.5, 1.5, 2.5, 9.0])[:, 0]
     np.testing.assert_allclose(got, [0.5, 9.5, 10.5, 12.0])
 
 
@@ -173,7 +175,7 @@ def test_the_landing_aware_jump_stands_where_the_papers_falls(run, config1):
     assert landed.stands and landed.fall is None
     assert not run_.other_contact.any() and run_.foot_contact[end]
     assert abs(run_.com[end, 0] - run_.q[end, 0]) <= params.l0 / 2
-    assert np.linalg.norm(run_.com_velocity[end]) < mr.REST_SPEED
+    assert np.linalg.norm(run_.com_velocity[end]) < REST_SPEED
     weight = params.total_mass * params.g
     assert landed.record()["peak_vertical_grf"] < 10 * weight
     assert not mr.landing(config1, hold_time=1.0).stands

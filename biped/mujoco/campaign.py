@@ -11,16 +11,17 @@ Each trial (:func:`perturbation`, from its seed alone: ``numpy.random.default_rn
 
 and runs :func:`biped.mujoco.replay.landing`: the jump with feed-forward plus PD tracking of the plan to
 its end, then the final posture held, every joint torque saturated at the preset's limits
-(:mod:`biped.analysis.limits`). The controller is :data:`biped.mujoco.replay.LANDING_TRACKING`: in
+(:mod:`biped.analysis.limits`). The controller is :data:`biped.mujoco.gains.LANDING_TRACKING`: in
 flight the ankle keeps the foot level (its own pitch, not the ankle angle, against the plan's), and a
 touchdown earlier than the plan's starts the planned landing then (``retime``). Both only use what a
 robot measures (the foot's pitch, its contact) and neither knows the perturbation. Whether the robot stands is read from MuJoCo's state, as for the
-nominal landing. Each trial's record (:func:`trial`): ``seed``, ``perturbation``, ``stands``,
-``peak_vertical_grf_mg`` (the largest 5 ms mean of MuJoCo's vertical floor force after touchdown, in
-weights m g, :meth:`biped.mujoco.replay.Landing.peak_vertical_grf_mg`) and ``peak_torque`` (N m by joint).
+nominal landing (:func:`biped.mujoco.verdict.judge`). Each trial's record (:func:`trial`): ``seed``,
+``perturbation``, ``stands``, ``peak_vertical_grf_mg`` (the largest 5 ms mean of MuJoCo's vertical floor
+force after touchdown, in weights m g, :meth:`biped.mujoco.verdict.Landing.peak_vertical_grf_mg`) and
+``peak_torque`` (N m by joint).
 
 With ``plan`` (the jump's :class:`biped.engine.landing.LandingPlan`) the trial runs the closed loop of
-:mod:`biped.mujoco.closed_loop` instead (its gains :data:`biped.mujoco.closed_loop.CLOSED_LOOP_TRACKING`: the
+:mod:`biped.mujoco.closed_loop` instead (its gains :data:`biped.mujoco.gains.CLOSED_LOOP_TRACKING`: the
 flight's foot levelled five times more stiffly): the flight re-planned from the measured takeoff state and the
 landing re-solved from the measured touchdown; its record adds ``replan`` (what was re-planned, and
 why a re-plan could not be made). ``closed_loop=True`` without a plan (a jump with no landing plan to
@@ -28,17 +29,26 @@ re-plan by, such as the collocation's optimum) runs the same closed loop with th
 landing: the weighing, the foot placed against the measured CoM, the flight's clock scaled to the
 measured takeoff, the landing on that clock and the balance term. Without
 either the controller tracks the plan it was given.
+
+The trials of a campaign run in parallel, one process per core (``workers``): each trial depends on its
+seed alone, so the records are the serial order's, whatever the number of workers.
 """
 
 from __future__ import annotations
+
+import multiprocessing
+import os
+from concurrent.futures import ProcessPoolExecutor
+from functools import partial
 
 import numpy as np
 
 from ..analysis.inverse_dynamics import JOINTS
 from ..analysis.limits import CheckLimits
 from ..engine.trajectory import Trajectory
-from .closed_loop import CLOSED_LOOP_TRACKING, closed_loop_landing
-from .replay import LANDING_TRACKING, landing
+from .closed_loop import closed_loop_landing
+from .gains import CLOSED_LOOP_TRACKING, LANDING_TRACKING
+from .replay import landing
 
 #: The ranges of the drawn perturbations (module docstring).
 RANGES = {"torso_mass_factor": (0.9, 1.1), "delay": (0.0, 0.002), "mu": (0.6, 1.0), "floor_shift": (-0.02, 0.02),
@@ -74,12 +84,26 @@ def trial(trajectory: Trajectory, seed: int, limits: CheckLimits = CheckLimits()
 
 
 def campaign(trajectory: Trajectory, trials: int = 20, first_seed: int = 0,
-             limits: CheckLimits = CheckLimits(), plan=None, closed_loop: bool = False) -> list[dict]:
+             limits: CheckLimits = CheckLimits(), plan=None, closed_loop: bool = False,
+             workers: int | None = None) -> list[dict]:
     """``trials`` seeded trials (seeds first_seed, first_seed + 1, ...): the list for
-    ``runs.<run>.dynamics.campaign``; ``plan`` or ``closed_loop``: each with the closed loop (:func:`trial`)."""
+    ``runs.<run>.dynamics.campaign``; ``plan`` or ``closed_loop``: each with the closed loop (:func:`trial`).
+
+    ``workers``: processes to run them in (default: one per core, at most one per trial; 1: in this
+    process). The records are in seed order and the same for any number of workers."""
     if isinstance(trials, bool) or not isinstance(trials, (int, np.integer)) or trials < 1:
         raise ValueError(f"trials: {trials!r} must be a positive integer")
-    return [trial(trajectory, first_seed + k, limits, plan, closed_loop) for k in range(trials)]
+    if workers is None:
+        workers = min(int(trials), os.cpu_count() or 1)
+    if isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or workers < 1:
+        raise ValueError(f"workers: {workers!r} must be a positive integer")
+    seeds = [int(first_seed) + k for k in range(int(trials))]
+    one = partial(trial, trajectory, limits=limits, plan=plan, closed_loop=closed_loop)
+    if workers == 1:
+        return [one(seed) for seed in seeds]
+    # spawned, not forked: a fresh interpreter per worker (a fork would copy the parent's thread pools)
+    with ProcessPoolExecutor(max_workers=int(workers), mp_context=multiprocessing.get_context("spawn")) as pool:
+        return list(pool.map(one, seeds))
 
 
 def count_standing(records: list[dict]) -> int:

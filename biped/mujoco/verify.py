@@ -8,7 +8,7 @@ and tracking replays against the plan, the landing held, and the robustness tabl
 value, adds another study under ``"campaign"``: the hook for issue 17's randomized robustness campaign,
 so that the optimal jump gets the same campaign as the safe jump without a copy of it (notebook 9 passes
 ``lambda r: biped.mujoco.campaign.campaign(r, 20, limits=H1)``: plan tracked, torques saturated at h1).
-``landing``, a function of the Trajectory returning a :class:`biped.mujoco.replay.Landing`, replaces the
+``landing``, a function of the Trajectory returning a :class:`biped.mujoco.verdict.Landing`, replaces the
 default nominal landing (:func:`biped.mujoco.replay.landing`: :data:`~biped.mujoco.replay.TRACKING`, torques
 unbounded), so that the nominal verdict can use the campaign's controller (notebook 9: torques saturated at
 h1, :data:`~biped.mujoco.replay.LANDING_TRACKING`, ``retime=True``).
@@ -18,6 +18,7 @@ from __future__ import annotations
 
 from ..engine.trajectory import Trajectory
 from . import replay as mr
+from .verdict import Landing
 
 
 def verify(trajectory: Trajectory, *, hold_time: float = mr.HOLD_TIME, cases=None, campaign=None,
@@ -32,8 +33,8 @@ def verify(trajectory: Trajectory, *, hold_time: float = mr.HOLD_TIME, cases=Non
     if landing is not None and not callable(landing):
         raise TypeError(f"landing: {landing!r} is not a function of the Trajectory")
     landed = mr.landing(trajectory, hold_time=hold_time) if landing is None else landing(trajectory)
-    if not isinstance(landed, mr.Landing):
-        raise TypeError(f"landing: returned {type(landed).__name__}, not a biped.mujoco.replay.Landing")
+    if not isinstance(landed, Landing):
+        raise TypeError(f"landing: returned {type(landed).__name__}, not a biped.mujoco.verdict.Landing")
     table = mr.robustness(trajectory, cases)
     record = mr.dynamics_record(trajectory, landed=landed, table=table)
     if campaign is not None:

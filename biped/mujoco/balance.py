@@ -1,0 +1,44 @@
+"""The closed loop's balance on the foot: the capture point and the ankle torque the foot can take.
+
+Lengths in m, forces in N, torques in N m.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..model.kinematics import X, Y, com_weights
+
+#: The balance gain, rad per m of capture-point error (:func:`capture_offset`, measured less planned): how
+#: far the ankle's reference leans the shank towards the capture point with the foot flat (landing and
+#: hold; docs/safe-jump.md measures 2, 4 and 8).
+BALANCE = 4.0
+#: The pendulum height below which :func:`capture_offset` takes this one, m (a CoM at the ankle).
+MIN_PENDULUM_HEIGHT = 0.05
+#: m: with the foot flat on the floor the ankle's torque is held to the moment that puts the centre of
+#: pressure this far inside the foot's end (:func:`ankle_torque_bound`).
+COP_MARGIN = 0.01
+
+
+def capture_offset(q, qd, params):
+    """The capture point's offset from the foot centre, m: xi = x + xdot / omega, omega = sqrt(g / y), with
+    (x, y) the CoM minus the foot centre and xdot its velocity against the foot's, from body coordinates
+    q, qd ((12,) or (N, 12)) and the controller's masses ``params``; a float or (N,). A linear inverted
+    pendulum on the foot comes to rest over it when xi = 0; xi < 0: it would fall back over the heel."""
+    m = com_weights(params)
+    q, qd = np.asarray(q, dtype=float), np.asarray(qd, dtype=float)
+    x = q[..., X] @ m - q[..., 0]
+    y = q[..., Y] @ m - q[..., 1]
+    xdot = qd[..., X] @ m - qd[..., 0]
+    xi = x + xdot / np.sqrt(params.g / np.maximum(y, MIN_PENDULUM_HEIGHT))
+    return float(xi) if np.ndim(xi) == 0 else xi
+
+
+def ankle_torque_bound(vertical_force: float, params, margin: float = COP_MARGIN) -> float:
+    """The largest ankle torque (N m) the foot can take without tipping on its edge: the vertical floor
+    force (N, measured; none pulls) times the distance from the ankle, over the foot centre, to a centre
+    of pressure ``margin`` (m) inside the foot's end, l0 / 2 - margin. The (light) foot's moment balance:
+    the ankle's torque on it is the floor's moment about the ankle, R_y x_cop."""
+    if not 0 <= margin < params.l0 / 2:
+        raise ValueError(f"margin: {margin!r} m must be in [0, {params.l0 / 2:g}) (half the foot's length)")
+    return max(float(vertical_force), 0.0) * (params.l0 / 2 - margin)
