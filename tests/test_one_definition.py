@@ -34,9 +34,9 @@ FORMULAS = {
     "the step bound: 3 x the steps at dt (dt and dt/2) against MAX_STEPS":
         ("engine/phases.py", r"3 \* (\w+|\w+\([^()]*\)) > (phases\.)?MAX_STEPS"),
     "hash of the package's sources (Numba's cache, the sweep's workers)": ("sources.py", r"rglob\(\"\*\.py\"\)"),
-    "exception of a held signal": ("io/outputs.py", r"^class \w+\((KeyboardInterrupt|BaseException)\)"),
+    "exception of a held signal": ("io/signals.py", r"^class \w+\((KeyboardInterrupt|BaseException)\)"),
     "signal handlers put in place and back (the hold)":
-        ("io/outputs.py", r"signal\.signal\([\w.]+, (?!signal\.SIG_IGN\))|signal\.raise_signal\("),
+        ("io/signals.py", r"signal\.signal\([\w.]+, (?!signal\.SIG_IGN\))|signal\.raise_signal\("),
 }
 
 
@@ -67,7 +67,7 @@ def test_one_bound_on_steps_and_one_count():
 
 
 def test_one_signal_hold_and_one_source_digest():
-    """The sweep holds its signals with biped.io.outputs.SignalHold and names its code by
+    """The sweep holds its signals with biped.io.signals.SignalHold and names its code by
     biped.sources.source_digest; Numba's cache and the stored results hash sources with biped.sources too."""
     text = sources()
     assert "SignalHold(" in text["cli/sweep.py"] and "SignalHold(" in text["io/outputs.py"]

@@ -25,8 +25,9 @@ from biped.engine.outcomes import OUTCOMES
 from biped.cli.main import main
 from biped.engine.jump import simulate
 from biped.model.parameters import Parameters
-from biped.analysis.sweep import (CHUNK_BYTES_PER_JUMP, DEFAULT_RANGES, SAMPLED, STEP_BYTES, longest_jump_steps, sample,
-                         simulate_chunk)
+from biped.analysis.sweep import longest_jump_steps, simulate_chunk
+from biped.analysis.sweep_memory import CHUNK_BYTES_PER_JUMP, STEP_BYTES, jump_bytes, memory_needed
+from biped.analysis.sweep_sampling import DEFAULT_RANGES, SAMPLED, sample
 
 WIDE = ["--Ts", "0.1", "0.3", "--phi3", "-0.4", "0.4", "--phi2", "2.8", "3.5"]  # some jumps fail here
 REPO = Path(__file__).resolve().parents[1]
@@ -303,15 +304,15 @@ def test_a_running_jump_holds_at_most_step_bytes_a_step():
     steps = kernel.planned_steps(0.2, 1.0, 1e-5, 9.81)
     assert status == "ok" and float(dt_used) == 1e-5, run.stdout
     assert 3 * steps * 296 < int(grown) <= 3 * steps * STEP_BYTES, (int(grown) / (3 * steps), run.stdout)
-    assert sweep_module.jump_bytes(steps) >= 3 * steps * STEP_BYTES  # what the estimate counts for it
+    assert jump_bytes(steps) >= 3 * steps * STEP_BYTES  # what the estimate counts for it
 
 
 def test_the_memory_estimate_counts_the_running_jumps(monkeypatch, capsys, tmp_path):
     """The default range's jumps (981 RK4 steps at dt) fit in 400 MB; those at dt = 10 us (98,001) do
     not: up to 500 MB each while they run (:func:`biped.analysis.sweep.jump_bytes`), refused before any work."""
     monkeypatch.setattr(sweep_module, "available_memory", lambda: 400_000_000)
-    small = sweep_module.memory_needed(10, 5000, 324, 1, longest_jump_steps(DEFAULT_RANGES, "paper", 1e-3), 2)
-    large = sweep_module.memory_needed(10, 5000, 324, 1, longest_jump_steps(DEFAULT_RANGES, "paper", 1e-5), 2)
+    small = memory_needed(10, 5000, 324, 1, longest_jump_steps(DEFAULT_RANGES, "paper", 1e-3), 2)
+    large = memory_needed(10, 5000, 324, 1, longest_jump_steps(DEFAULT_RANGES, "paper", 1e-5), 2)
     assert small["chunk"] < 40_000_000 and large["chunk"] > 2 * 400_000_000
     assert main(["sweep", "--samples", "10", "--dt", "1e-5", "--output", str(tmp_path / "s.npz")]) == 2
     err = capsys.readouterr().err
@@ -578,7 +579,7 @@ def test_a_signal_during_the_output_check_leaves_no_probe(tmp_path, monkeypatch,
 
 @pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGINT, signal.SIGHUP])
 def test_a_signal_during_the_final_write_waits_for_the_whole_file(tmp_path, monkeypatch, capsys, signum):
-    """The sweep's hold (biped.io.outputs.SignalHold, deferred) keeps the three signals from write_set's own."""
+    """The sweep's hold (biped.io.signals.SignalHold, deferred) keeps the three signals from write_set's own."""
     import biped.io.files
 
     real = biped.io.files.write_npz

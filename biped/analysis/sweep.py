@@ -1,10 +1,10 @@
 """Parameter sweeps: sample initial angles and Ts, simulate the jumps chunk by chunk, write one ``.npz``.
 
 ``python -m biped sweep --samples N --seed S --output FILE.npz`` draws each sampled parameter uniformly
-from its range (:data:`DEFAULT_RANGES`, changed with ``--phi1 LO HI`` and so on; LO = HI fixes it),
-simulates the jumps with :func:`biped.analysis.batch.simulate_batch`, one chunk of ``--chunk-size`` jumps at a
-time, in this process, on a Dask ``LocalCluster`` (``--scheduler local``) or on a Dask cluster
-(``--scheduler ADDRESS``), and writes, each an array of shape (N,):
+from its range (:data:`biped.analysis.sweep_sampling.DEFAULT_RANGES`, changed with ``--phi1 LO HI`` and so
+on; LO = HI fixes it), simulates the jumps with :func:`biped.analysis.batch.simulate_batch`, one chunk of
+``--chunk-size`` jumps at a time, in this process, on a Dask ``LocalCluster`` (``--scheduler local``) or
+on a Dask cluster (``--scheduler ADDRESS``), and writes, each an array of shape (N,):
 
 - the sampled parameters, named as the parameters (``phi1``, ``phi2``, ``phi3``, ``Ts``, ``kappa_y``,
   ``kappa_x``) and ``profile`` (strings);
@@ -17,17 +17,18 @@ time, in this process, on a Dask ``LocalCluster`` (``--scheduler local``) or on 
 - ``meta``: one JSON string with the seed, the first sample, the ranges, every shared parameter and the
   code that simulated them (``code``: :func:`code_identity`).
 
-Each chunk draws its own samples (:func:`sample` with ``start``), so a Dask task receives a few numbers,
-not arrays, and the file is the same, byte for byte, for any chunk size, number of workers or cluster.
+Each chunk draws its own samples (:func:`biped.analysis.sweep_sampling.sample` with ``start``), so a Dask
+task receives a few numbers, not arrays, and the file is the same, byte for byte, for any chunk size,
+number of workers or cluster.
 The same seed gives the same file; ``--start K --samples N`` gives rows K to K + N - 1 of the sequence,
 so a sweep too large for one machine's memory runs as parts whose files concatenate to the whole.
 
 Before any jump is simulated the sweep checks its options, the output path (:func:`check_output`), the
 steps of its longest jump against the single jump's bound (:func:`longest_jump_steps`,
-:data:`biped.engine.phases.MAX_STEPS`) and the memory it needs (:func:`memory_needed`); a failed check is exit
-status 2 and one line. While it runs it prints a progress line on stderr every :data:`PROGRESS_PERCENT`
+:data:`biped.engine.phases.MAX_STEPS`) and the memory it needs (:mod:`biped.analysis.sweep_memory`); a failed
+check is exit status 2 and one line. While it runs it prints a progress line on stderr every :data:`PROGRESS_PERCENT`
 percent of the jumps. SIGINT (Ctrl-C), SIGTERM or SIGHUP cancels the chunks, closes a local cluster,
-writes nothing and exits 128 + the signal number with one line (:class:`biped.io.outputs.SignalHold`; one
+writes nothing and exits 128 + the signal number with one line (:class:`biped.io.signals.SignalHold`; one
 during the final write waits for the whole file). A final write that fails (a full disk) leaves the
 results in a fallback file whose name is printed (:func:`write_output`).
 """
@@ -47,74 +48,17 @@ import numpy as np
 
 from ..engine import phases
 from ..errors import shorten
-from ..io.outputs import Interrupted, OutputError, SignalHold, shown_path
+from ..io.outputs import OutputError, shown_path
 from ..io.outputs import check_output as check_output_folder
+from ..io.signals import Interrupted, SignalHold
 from ..model.parameters import PROFILES, Parameters
 from ..model.profiles import end_value
-
-#: Sampled parameters, in the order their random numbers are drawn.
-SAMPLED = ("phi1", "phi2", "phi3", "Ts", "kappa_y", "kappa_x")
-
-#: Random numbers drawn per configuration: one per sampled parameter and one for the profile.
-DRAWS_PER_SAMPLE = len(SAMPLED) + 1
-
-#: Default ranges, uniform: around the paper's two configurations (phi1 = pi/3 - 0.1 and pi/3 + 0.02,
-#: phi2 = pi, phi3 = 0), rad, and stance times up to 0.2 s (the default is 0.203 s): above about 0.2 s
-#: a growing share of stances come close to singular and their jumps need link rates of hundreds of rad/s
-#: that even refined steps do not resolve (failure ``unresolved``); kappa_y, kappa_x fixed.
-DEFAULT_RANGES = {
-    "phi1": (math.pi / 3 - 0.15, math.pi / 3 + 0.05),  # config1 - 0.05 .. config2 + 0.03
-    "phi2": (math.pi - 0.1, math.pi + 0.1),
-    "phi3": (-0.1, 0.1),
-    "Ts": (0.15, 0.20),
-    "kappa_y": (0.8, 0.8),
-    "kappa_x": (1.0, 1.0),
-}
-
-#: Working memory of :func:`biped.analysis.batch.simulate_batch` per configuration of a chunk, results
-#: included, bytes. Measured on this branch's NumPy engine: tracemalloc's peak over one call on chunks
-#: of 1,000 and 4,000 default-range configurations, 2,106 and 2,080 B; a fresh process's peak resident
-#: size grows by 2,030 B a configuration over a chunk of 4,000 (``tests/test_sweep.py`` checks the
-#: constant against the resident size, so that it holds for a compiled engine too).
-CHUNK_BYTES_PER_JUMP = 2_600
-
-#: Bytes a running jump holds per RK4 step of the passes it keeps at once (per thread of a chunk: the
-#: samples of the jump at dt and at dt/2, 37 floats a step, and its outcomes' temporaries). Measured with
-#: ``/proc/self/status`` (peak resident size, VmHWM after ``clear_refs``) in a process of one Numba thread,
-#: over single jumps (the kernel of main at a782b30): 1,245 to 1,255 B per RK4 step at dt for jumps
-#: accepted at dt (Ts = 0.18 s zero-force and 0.2 s paper at dt = 1e-5 s, 84,601 and 98,001 steps; 0.2 s
-#: at 3.1e-6 s, 316,131 steps) and 1,146 to 1,246 B for issue 10's near-singular jump (dt = 1e-4 and
-#: 3e-5 s): two passes hold 3 x the steps at dt, so 382 to 418 B a step held; 362 B for a jump refined to
-#: dt/4 (its dt/4 and dt/8 passes). Rounded up (``tests/test_sweep.py`` checks it on one jump).
-STEP_BYTES = 500
+# biped.cli.sweep calls the memory budget through this module (its tests replace available_memory here)
+from .sweep_memory import available_memory, jump_bytes, memory_needed, result_bytes, size_text  # noqa: F401
+from .sweep_sampling import DEFAULT_RANGES, SAMPLED, sample
 
 #: A progress line on stderr each time this many more percent of the jumps are done.
 PROGRESS_PERCENT = 5
-
-
-def sample(n: int, seed: int, ranges: dict | None = None, profile: str = "paper",
-           start: int = 0) -> dict[str, np.ndarray]:
-    """Configurations ``start`` to ``start + n - 1`` drawn uniformly from ``ranges`` (name -> (lo, hi)).
-
-    The random numbers are drawn row by row (one row of :data:`DRAWS_PER_SAMPLE` per configuration) from
-    ``numpy.random.default_rng(seed)``, so a larger ``n`` extends the same sequence and rows from
-    ``start`` on are those of a sample from 0 (the generator is advanced, not run, over the first rows).
-    ``profile`` is a profile name or ``"mixed"`` (each configuration draws paper or zero-force with equal
-    chances). Each array has shape (n,).
-    """
-    ranges = {**DEFAULT_RANGES, **(ranges or {})}
-    rng = np.random.default_rng(seed)
-    rng.bit_generator.advance(start * DRAWS_PER_SAMPLE)  # one 64-bit draw per double
-    uniform = rng.random((n, DRAWS_PER_SAMPLE))
-    values = {}
-    for j, name in enumerate(SAMPLED):
-        lo, hi = ranges[name]
-        values[name] = lo + (hi - lo) * uniform[:, j]
-    if profile == "mixed":
-        values["profile"] = np.where(uniform[:, -1] < 0.5, PROFILES[0], PROFILES[1])
-    else:
-        values["profile"] = np.full(n, profile)
-    return values
 
 
 def longest_jump_steps(ranges: dict, profile: str, dt: float, g: float = Parameters.g) -> int:
@@ -171,61 +115,6 @@ def check_options(samples, seed, ranges: dict, profile: str, dt: float, chunk_si
                          f"steps at dt, more than a jump may take with its error control ({phases.MAX_STEPS:,} "
                          "in all); narrow --Ts or raise --dt")
     return steps
-
-
-# -- memory -------------------------------------------------------------------------------------------
-def result_bytes(params: Parameters, profile: str) -> int:
-    """Bytes one jump takes in the results (every array of :meth:`BatchResult.arrays`), measured on a
-    jump of one step per phase (a few milliseconds)."""
-    from .batch import simulate_batch
-
-    profiles = PROFILES if profile == "mixed" else (profile,)
-    size = 0
-    for name in profiles:  # a mixed sweep's profile strings are as wide as the longest name
-        probe = simulate_batch(params, chunk_size=1, Ts=[params.dt], profile=[name]).arrays()
-        size = max(size, sum(a.itemsize for a in probe.values()))
-    return size
-
-
-def jump_bytes(steps: int) -> int:
-    """Bytes one running jump of ``steps`` RK4 steps at dt holds at most: :data:`STEP_BYTES` for each step
-    of the two passes :func:`biped.engine.kernel.solve` keeps at once (dt and dt/2, or a halving and its half),
-    3 x 2**REFINEMENTS x ``steps`` at the finest, and never more than the bound on the steps it may take,
-    :data:`biped.engine.phases.MAX_STEPS` (the passes it holds are among the steps it took)."""
-    return STEP_BYTES * (min(3 * 2**phases.REFINEMENTS * steps, phases.MAX_STEPS) + 2)
-
-
-def memory_needed(samples: int, chunk_size: int, per_jump: int, chunks_here: int, steps: int,
-                  threads: int = 1) -> dict[str, int]:
-    """Bytes a sweep needs: ``results`` (the arrays this process gathers, ``samples * per_jump``) and
-    ``chunk`` (one chunk in flight: :data:`CHUNK_BYTES_PER_JUMP` a configuration plus its results, its
-    samples drawn in :data:`DRAWS_PER_SAMPLE` doubles each, and for each of the chunk's ``threads`` the
-    running jump, :func:`jump_bytes` of the longest jump's ``steps``), and ``here``, what this machine holds
-    with ``chunks_here`` chunks running on it at once."""
-    size = min(chunk_size, samples)
-    chunk = size * (CHUNK_BYTES_PER_JUMP + per_jump + 8 * DRAWS_PER_SAMPLE) + min(threads, size) * jump_bytes(steps)
-    results = samples * per_jump
-    return {"results": results, "chunk": chunk, "here": results + chunks_here * chunk}
-
-
-def available_memory() -> int:
-    """Bytes this machine can still give (``MemAvailable`` of /proc/meminfo, else free pages)."""
-    try:
-        with open("/proc/meminfo") as meminfo:
-            for line in meminfo:
-                if line.startswith("MemAvailable:"):
-                    return int(line.split()[1]) * 1024
-    except OSError:
-        pass
-    return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
-
-
-def size_text(n: float) -> str:
-    """Bytes as ``"1.2 GB"`` (powers of 1000)."""
-    for unit in ("B", "kB", "MB", "GB", "TB", "PB"):
-        if abs(n) < 1000 or unit == "PB":
-            return f"{n:.3g} {unit}" if unit != "B" else f"{int(n)} B"
-        n /= 1000
 
 
 # -- output path --------------------------------------------------------------------------------------
@@ -347,7 +236,7 @@ def run(samples: int, seed: int = 0, ranges: dict | None = None, profile: str = 
     Chunks of ``chunk_size`` jumps run one after the other in this process, or as tasks of the Dask
     ``client`` (``distributed.Client``), their results gathered in chunk order. ``progress`` is called
     with the number of jumps done after each chunk. An exception (KeyboardInterrupt too) cancels the
-    chunks not yet done; so does a stop ``signals`` (the caller's :class:`biped.io.outputs.SignalHold`) saw
+    chunks not yet done; so does a stop ``signals`` (the caller's :class:`biped.io.signals.SignalHold`) saw
     but compiled code swallowed (:func:`_check_stop`, after each chunk).
     """
     ranges = {**DEFAULT_RANGES, **(ranges or {})}
@@ -413,7 +302,7 @@ def _usable_cpus() -> int:
 
 
 def _check_stop(signals: SignalHold | None, error: BaseException | None = None) -> None:
-    """Raise :class:`biped.io.outputs.Interrupted` if a stop came: compiled code that calls back into Python
+    """Raise :class:`biped.io.signals.Interrupted` if a stop came: compiled code that calls back into Python
     (Numba) turns the handler's exception into a ``SystemError`` (``error``, whose causes hold it) or
     swallows it; the sweep looks again after each chunk (``signals.requested``)."""
     while error is not None:

@@ -41,7 +41,7 @@ is then delivered again after the clean-up, so the process still ends as the sig
 SIGTERM and SIGHUP arriving during steps 3-4 are held until the new set is complete, then delivered;
 arriving during the check (its probe file), while the folders are made, the staging folder is created
 or step 1's roll-forward runs, they are held until that is done, then act as in step 2
-(:class:`SignalHold`).
+(:class:`biped.io.signals.SignalHold`).
 
 Limits, honestly. POSIX renames are atomic one at a time, not three at a time. A SIGKILL (or a
 power cut) during step 4, a window of a few renames, leaves some new and some old files visible
@@ -55,8 +55,8 @@ or socket while the set is staged stops the commit (it is checked again before e
 leaves a window of microseconds) with an :class:`OutputError`; the journal completes the set once
 the path is fixed. ``flock`` is advisory and may be unavailable on network filesystems (then
 writers are not serialised). ``fsync`` makes the set survive a power cut where the filesystem
-honours it; it costs about 9 ms a file on this machine's ext4 (many one-file writes in a row). Files of one set must share one output folder (they
-may lie in its sub-folders, e.g. ``data/x.npz``); two sets should not name the same file from
+honours it, at the cost of a flush to the disk per file. Files of one set must share one output folder
+(they may lie in its sub-folders, e.g. ``data/x.npz``); two sets should not name the same file from
 different folders.
 """
 
@@ -68,14 +68,13 @@ import fcntl
 import json
 import os
 import shutil
-import signal
 import stat
 import tempfile
-import threading
 from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
 
 from ..errors import shorten, shorten_path
+from .signals import Interrupted, SignalHold  # noqa: F401  (Interrupted: callers import it from here too)
 
 JOURNAL = ".biped-journal"
 STAGING_PREFIX = ".biped-staging-"
@@ -169,7 +168,7 @@ def _existing_base(folder: Path) -> Path:
 
 def _probe(folder: Path, where: Path, create_folder: bool) -> None:
     """Create and remove a file (and a folder, if ``folder`` is to be created) in ``where``; a signal waits
-    until they are removed (:class:`SignalHold`, where no enclosing hold has the signals)."""
+    until they are removed (:class:`biped.io.signals.SignalHold`, where no enclosing hold has the signals)."""
     with SignalHold(deferred=True):
         _probe_now(folder, where, create_folder)
 
@@ -287,7 +286,7 @@ def write_set(folder, files: Mapping[str, Callable[[Path], object]], remove: Ite
 
 
 def _stage_and_commit(folder: Path, files, names: list, remove: list, created: list, signals: SignalHold):
-    """Steps 2-4 of :func:`write_set`, under its lock and its :class:`SignalHold` (deferred on entry)."""
+    """Steps 2-4 of :func:`write_set`, under its lock and its :class:`biped.io.signals.SignalHold` (deferred on entry)."""
     staging, made = None, []
     try:
         for name in names:  # again, under the lock: a folder or fifo made since is never replaced
@@ -444,85 +443,3 @@ def _locked(folder: Path, exclusive: bool):
         yield
     finally:
         os.close(fd)  # releases the lock
-
-
-class Interrupted(KeyboardInterrupt):
-    """SIGINT, SIGTERM or SIGHUP arrived while a :class:`SignalHold` was armed; ``signum`` says which."""
-
-    def __init__(self, signum: int):
-        super().__init__(signal.Signals(signum).name)
-        self.signum = signum
-
-
-class SignalHold:
-    """SIGINT, SIGTERM and SIGHUP inside a ``with`` block: :class:`Interrupted` while armed, held while deferred.
-
-    :func:`write_set` arms it while it stages (a stop aborts the staging) and defers during the commit;
-    :func:`biped.cli.sweep.main` arms it while the chunks run (a stop cancels them) and defers during the final
-    write. The first signal raises :class:`Interrupted` and defers the rest (one stop is enough: the
-    clean-up it starts is not interrupted again); a signal that comes while deferred waits in
-    ``pending``, and ``requested`` keeps the first signal that came at all (for a caller whose code may
-    swallow the exception). A flag, not a signal mask: a mask is per thread, and the kernel hands a
-    process's signal to any thread that does not block it (NumPy's, Dask's), whose C handler still wakes
-    the main thread, where Python runs the handler.
-
-    Taken only in the main thread (Python's rule for signal handlers) and only where the signal's handler
-    is the default one (``SIG_DFL``, Python's KeyboardInterrupt): an ignored signal (``nohup``) stays
-    ignored, and an enclosing hold keeps the signals it took, so holds nest. On exit the old handlers come
-    back and a pending signal is delivered again (``signal.raise_signal``): the old handler acts
-    (KeyboardInterrupt, or the end of the process as the signal says), unless :meth:`handled` was called.
-    """
-
-    SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
-
-    def __init__(self, deferred: bool = False):
-        """``deferred``: start deferred (no moment between taking the signals and :meth:`defer`)."""
-        self.previous = {}
-        self.pending = None
-        self.requested = None
-        self.deferring = deferred
-        self.dropping = False
-
-    def __enter__(self):
-        if threading.current_thread() is threading.main_thread():
-            for signum in self.SIGNALS:
-                handler = signal.getsignal(signum)
-                if handler in (signal.SIG_DFL, signal.default_int_handler):
-                    self.previous[signum] = handler
-                    signal.signal(signum, self._handle)
-        return self
-
-    def _handle(self, signum, frame):
-        self.requested = self.requested or signum
-        if self.dropping:
-            return
-        if self.deferring:
-            self.pending = self.pending or signum
-        else:
-            self.deferring = True
-            self.pending = signum
-            raise Interrupted(signum)
-
-    def defer(self):
-        """Signals wait in ``pending`` from now on."""
-        self.deferring = True
-
-    def arm(self):
-        """Signals raise :class:`Interrupted` again; one that came while deferred raises it now."""
-        self.deferring = False
-        if self.pending is not None:
-            self.deferring = True
-            raise Interrupted(self.pending)
-
-    def handled(self):
-        """The caller has acted on the stop (its exit status says which): a pending signal is forgotten, later
-        ones are dropped, and nothing is delivered again on exit."""
-        self.pending, self.dropping = None, True
-
-    def __exit__(self, kind, value, traceback):
-        for signum, handler in self.previous.items():
-            signal.signal(signum, handler)
-        if self.pending is not None:
-            signum, self.pending = self.pending, None
-            signal.raise_signal(signum)  # the old handler acts now: KeyboardInterrupt, or the end
-        return False  # an Interrupted that got here goes on as the KeyboardInterrupt it is
