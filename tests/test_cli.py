@@ -88,11 +88,12 @@ def test_jump_with_landing_carries_its_integration_error_and_the_checks(tmp_path
 
 
 def test_design_answers_and_says_when_none_is_safe(tmp_path, capsys):
-    code = main(["design", "--distance", "1.0", "--budget", "2", "--samples", "60", "--cache", str(tmp_path)])
+    code = main(["design", "--distance", "1.0", "--simulations", "5", "--samples", "60", "--cache", str(tmp_path)])
     out = capsys.readouterr().out
     assert (code == 0) == out.startswith("SAFE: ") and (code == 3) == out.startswith("NOT SAFE: ")
     assert list(tmp_path.glob("design_D1_H0_h1_s0_torso.json"))  # kept by its inputs
-    assert main(["design", "--distance", "1.0", "--budget", "2", "--samples", "60", "--cache", str(tmp_path)]) == code
+    assert main(["design", "--distance", "1.0", "--simulations", "5", "--samples", "60", "--cache", str(tmp_path)]) \
+        == code
     assert capsys.readouterr().out == out  # the stored answer
 
 
@@ -101,8 +102,14 @@ def test_design_answers_and_says_when_none_is_safe(tmp_path, capsys):
     (["--distance", "1", "--obstacle", "-1"], "--obstacle: -1.0 must be >= 0"),
     (["--distance", "1", "--limits", "x"], "--limits: unknown preset 'x'"),
     (["--distance", "abc"], "distance: 'abc' is not a number"),
+    (["--distance", "1", "--simulations", "0"], "--simulations: 0 must be positive"),
+    (["--distance", "1", "--simulations", "2.5"], "--simulations: '2.5' is not a whole number"),
+    (["--distance", "1", "--samples", "0"], "--samples: 0 must be positive"),
+    (["--distance", "1", "--budget", "0"], "--budget: 0.0 must be positive"),
+    (["--distance", "1", "--simulations", "5", "--budget", "2"], "--budget: not allowed with argument --simulations"),
 ])
-def test_design_bad_values_exit_2(args, message):
-    result = subprocess.run([sys.executable, "-m", "biped", "design", *args, "--cache", ""], capture_output=True,
-                            text=True)
-    assert result.returncode == 2 and message in result.stderr
+def test_design_bad_values_exit_2(args, message, tmp_path):
+    result = subprocess.run([sys.executable, "-m", "biped", "design", *args, "--cache", str(tmp_path / "cache")],
+                            capture_output=True, text=True)
+    assert result.returncode == 2 and message in result.stderr and result.stderr.count("\n") <= 7
+    assert "Traceback" not in result.stderr and not (tmp_path / "cache").exists()  # nothing written

@@ -53,7 +53,7 @@ def test_screen_of_the_torso_family_predicts_the_touchdown_and_keeps_the_zmp_in_
 
 
 def test_a_failed_design_names_the_limit_that_binds():
-    d = designer.design(1.0, budget=5.0, samples=300, seed=0)
+    d = designer.design(1.0, simulations=20, samples=300, seed=0)
     assert not d.feasible or d.margin >= 0
     if not d.feasible and d.params is not None:
         assert d.binding in d.margins and d.margins[d.binding] == min(d.margins.values()) and d.margin < 0
@@ -61,9 +61,42 @@ def test_a_failed_design_names_the_limit_that_binds():
     assert d.row()["D"] == 1.0
 
 
+def test_the_search_is_bounded_by_a_count_of_simulations_unless_only_a_budget_is_given():
+    """The count by default and over a budget, so the answer is the same at any speed; a budget alone bounds
+    by wall time (here none: nothing is simulated)."""
+    first = designer.design(0.5, simulations=3, budget=1e-9, samples=100)
+    again = designer.design(0.5, simulations=3, samples=100)
+    assert first.simulated == again.simulated == 3 and first.reaching > 0
+    assert {**first.row(), "seconds": 0} == {**again.row(), "seconds": 0}
+    assert designer.design(0.5, budget=1e-9, samples=100).simulated == 0
+
+
+def test_one_default_bound_in_the_api_the_command_and_notebook_8():
+    import ast
+    import inspect
+
+    import nbformat
+
+    from biped.cli.main import build_parser
+    from conftest import ROOT
+
+    defaults = {k: v.default for k, v in inspect.signature(designer.design).parameters.items()}
+    assert (defaults["simulations"], defaults["budget"], defaults["samples"]) == (None, None, designer.SAMPLES)
+    args = build_parser().parse_args(["design", "--distance", "1"])
+    assert (args.simulations, args.budget, args.samples) == (None, None, designer.SAMPLES)  # None: SIMULATIONS
+    nb = nbformat.read(ROOT / "notebooks" / "08_safe_jump.ipynb", as_version=4)
+    cell = next(c for c in nb.cells if "parameters" in c.metadata.get("tags", []))
+    values = {s.targets[0].id: ast.literal_eval(s.value) for s in ast.parse(cell.source).body}
+    assert (values["simulations"], values["samples"]) == (designer.SIMULATIONS, designer.SAMPLES)
+
+
 @pytest.mark.parametrize("kwargs, name", [({"D": 0.0}, "D"), ({"D": 1.0, "budget": -1.0}, "budget"),
+                                          ({"D": 1.0, "budget": math.inf}, "budget"),
+                                          ({"D": 1.0, "simulations": 0}, "simulations"),
+                                          ({"D": 1.0, "simulations": 2.5}, "simulations"),
                                           ({"D": 1.0, "obstacle": -0.1}, "obstacle"),
                                           ({"D": 1.0, "samples": 0}, "samples"),
+                                          ({"D": 1.0, "samples": None}, "samples"),
                                           ({"D": 1.0, "family": "other"}, "family")])
 def test_bad_arguments(kwargs, name):
     D = kwargs.pop("D")

@@ -24,19 +24,21 @@ rise; its rise time fixed at :data:`RISE_TIME`). Two families (``family``, :data
 - ``paper`` (:data:`PAPER_VARIABLES`): the landing with the ZMP at the foot centre and H_cm = 0 of
   :mod:`biped.engine.landing`, its touchdown at the capture gap.
 
-**The search.** Three stages within a time budget (default 60 s):
+**The search.** Three stages within a bound: a count of whole simulations (``simulations``, default
+:data:`SIMULATIONS`), so that the answer is the same on every machine, or, only when asked for, a
+wall-clock ``budget`` in seconds (whose answer depends on the machine's speed):
 
-1. a seeded sample of ``samples`` candidates is screened in closed form: the takeoff state from the
-   compiled kernel (:func:`biped.analysis.batch.simulate_batch`, the stance is the same with any
-   flight), then the touchdown (ballistic CoM, eqs. 15-16, down to the touchdown height), the capture
-   gap (:func:`biped.engine.landing.capture_gap`; the torso family: :func:`best_offset`), the foot
-   travel D = x_cm(Tf) - X and the landing's
-   vertical force from its profile (:class:`biped.engine.landing.VerticalProfile`, R_y = m (yddot + g));
+1. a seeded sample of ``samples`` candidates (default :data:`SAMPLES`) is screened in closed form: the
+   takeoff state from the compiled kernel (:func:`biped.analysis.batch.simulate_batch`, the stance is the
+   same with any flight), then the touchdown (ballistic CoM, eqs. 15-16, down to the touchdown height),
+   the capture gap (:func:`biped.engine.landing.capture_gap`; the torso family: :func:`best_offset`), the
+   foot travel D = x_cm(Tf) - X and the landing's vertical force from its profile
+   (:class:`biped.engine.landing.VerticalProfile`, R_y = m (yddot + g));
 2. the screened candidates that reach D are simulated whole (the landing-aware flight and the landing
    phase, :func:`biped.engine.jump.simulate`, at ``search_dt``, without error control), best screened
-   force margin first, and judged by every check, until those are done or the budget is spent;
+   force margin first, and judged by every check, until those are done or the bound is reached;
 3. a (1+1) evolution strategy (seeded Gaussian steps of 10 % of each range, widened by 1.5 on success and
-   narrowed by 0.9 on failure) from the best of them, for the budget left: a step is kept when it
+   narrowed by 0.9 on failure) from the best of them, up to the bound: a step is kept when it
    reaches D with a larger margin (and passes, once a passing jump is known);
 
 the winner is simulated again at the parameters' own dt with step-doubling error control over the
@@ -87,6 +89,11 @@ FAMILIES = {"torso": VARIABLES, "paper": PAPER_VARIABLES}
 PROFILES = ("paper", "zero-force")
 #: The landing's rise time, s (fixed).
 RISE_TIME = 0.8
+#: The search's default bound: whole simulations (stages 2 and 3 together, each at ``search_dt``). A count,
+#: not a time, so that the answer does not depend on the machine.
+SIMULATIONS = 300
+#: The candidates screened by default (stage 1).
+SAMPLES = 2000
 #: The flags every safe jump must pass (besides its margins).
 FLAGS = ("unilateral_contact", "friction_ok", "zmp_inside_support", "above_ground", "joint_limits_ok", "grf_ok",
          "torque_ok", "speed_ok", "power_ok")
@@ -264,30 +271,31 @@ def _score(r, checks, m, D, min_flight, obstacle=0.0, search=True):
 
 
 def design(D: float, *, obstacle: float = 0.0, limits: CheckLimits = CheckLimits(), base: Parameters | None = None,
-           budget: float = 60.0, simulations: int | None = None,
-           samples: int = 600, seed: int = 0, min_flight: float = 0.35, search_dt: float = 2e-3,
+           simulations: int | None = None, budget: float | None = None,
+           samples: int = SAMPLES, seed: int = 0, min_flight: float = 0.35, search_dt: float = 2e-3,
            family: str = "torso") -> Design:
     """The safe jump of at least ``D`` m with the largest margin (module docstring).
 
-    ``budget`` s of wall time for the search (the final check with error control comes after it);
-    ``simulations``, if given, replaces it: the search stops after that many whole simulations, so that
-    its answer does not depend on the machine's speed (the notebook's runs; the time is then reported);
-    ``samples`` candidates screened; ``seed`` of the sample; ``obstacle`` m, a thin wall at D/2 the foot
-    must clear (0: none); ``family`` (:data:`FAMILIES`) the landing searched. Raises ValueError naming a
-    bad argument.
+    The search stops after ``simulations`` whole simulations (default :data:`SIMULATIONS`), so that its
+    answer does not depend on the machine's speed; given ``budget`` (s) and no ``simulations``, it stops
+    after that much wall time instead (the final check with error control comes after either; the
+    seconds are reported). ``samples`` candidates screened; ``seed`` of the sample; ``obstacle`` m, a
+    thin wall at D/2 the foot must clear (0: none); ``family`` (:data:`FAMILIES`) the landing searched.
+    Raises ValueError naming a bad argument.
     """
     if family not in FAMILIES:
         raise ValueError(f"family: unknown family {family!r}; expected one of {', '.join(FAMILIES)}")
     if isinstance(obstacle, bool) or not isinstance(obstacle, (int, float)) or not 0 <= obstacle < math.inf:
         raise ValueError(f"obstacle: {obstacle!r} must be a finite number >= 0, m")
-    for name, value, low in (("D", D, 0.0), ("budget", budget, 0.0), ("min_flight", min_flight, -1e-300),
-                             ("search_dt", search_dt, 0.0)):
+    numbers = (("D", D, 0.0), ("min_flight", min_flight, -1e-300), ("search_dt", search_dt, 0.0))
+    for name, value, low in numbers + ((("budget", budget, 0.0),) if budget is not None else ()):
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= low:
             raise ValueError(f"{name}: {value!r} must be a positive finite number")
-    if not isinstance(samples, int) or samples < 1:
-        raise ValueError(f"samples: {samples!r} must be a positive integer")
-    if simulations is not None and (not isinstance(simulations, int) or simulations < 1):
-        raise ValueError(f"simulations: {simulations!r} must be a positive integer")
+    for name, value in (("samples", samples),) + ((("simulations", simulations),) if simulations is not None else ()):
+        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+            raise ValueError(f"{name}: {value!r} must be a positive integer")
+    if simulations is None and budget is None:
+        simulations = SIMULATIONS
     start = time.perf_counter()
 
     def spent():

@@ -1,6 +1,9 @@
-"""The ``design`` command: ``python -m biped design --distance D [--obstacle H] [--limits NAME]``.
+"""The ``design`` command: ``python -m biped design --distance D [--obstacle H] [--limits NAME] [--simulations N]``.
 
-:func:`biped.analysis.design.design` for the target, cached by its inputs and the designer's source
+:func:`biped.analysis.design.design` for the target, its search bounded by a count of whole simulations
+(``--simulations``, the API's default :data:`biped.analysis.design.SIMULATIONS`; the answer is the same on
+every machine) or, when asked, by wall time (``--budget SECONDS``, whose answer depends on the machine),
+cached by its inputs and the designer's source
 (:func:`biped.io.cache.cached`, folder ``--cache``), its answer printed: safe or not, the margin and the
 limit that binds, the parameters and the landing plan.
 """
@@ -8,9 +11,11 @@ limit that binds, the parameters and the landing plan.
 from __future__ import annotations
 
 import argparse
+import math
 import os
 from pathlib import Path
 
+from ..analysis.design import SAMPLES, SIMULATIONS
 from .args import UsageError, count, parse_number
 
 #: Where the answers are kept unless ``--cache`` says otherwise.
@@ -22,8 +27,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--obstacle", default="0", metavar="H",
                         help="height of a thin wall half way, m, that the foot must clear (default 0: none)")
     parser.add_argument("--limits", default="h1", help="the limit preset (biped.analysis.limits; default h1)")
-    parser.add_argument("--budget", default="60", help="seconds of search (default 60)")
-    parser.add_argument("--samples", type=count, default=2000, help="candidates screened (default 2000)")
+    bound = parser.add_mutually_exclusive_group()
+    bound.add_argument("--simulations", type=count, metavar="N",
+                       help=f"whole simulations of the search (default {SIMULATIONS}): a count, so that the answer "
+                            "does not depend on the machine")
+    bound.add_argument("--budget", metavar="SECONDS",
+                       help="bound the search by wall time instead (the answer then depends on the machine's speed)")
+    parser.add_argument("--samples", type=count, default=SAMPLES, help=f"candidates screened (default {SAMPLES})")
     parser.add_argument("--seed", type=count, default=0, help="seed of the candidates (default 0)")
     parser.add_argument("--family", default="torso", choices=("torso", "paper"),
                         help="the landing searched: torso (the torso-pitch landing, default) or paper "
@@ -39,19 +49,25 @@ def run_design(args) -> int:
 
     D = parse_number(args.distance, "distance")
     H = parse_number(args.obstacle, "obstacle")
-    budget = parse_number(args.budget, "budget")
+    budget = None if args.budget is None else parse_number(args.budget, "budget")
+    simulations = SIMULATIONS if args.simulations is None and budget is None else args.simulations
     try:
         limits = preset(args.limits)
     except ValueError as error:
         raise UsageError(f"--{error}") from None
-    for name, value, ok in (("distance", D, D > 0), ("obstacle", H, H >= 0), ("budget", budget, budget > 0)):
+    for name, value, ok, wanted in (("distance", D, 0 < D < math.inf, "positive and finite, m"),
+                                    ("obstacle", H, 0 <= H < math.inf, ">= 0 and finite, m"),
+                                    ("budget", budget, budget is None or 0 < budget < math.inf,
+                                     "positive and finite, s"),
+                                    ("simulations", simulations, simulations is None or simulations > 0, "positive"),
+                                    ("samples", args.samples, args.samples > 0, "positive")):
         if not ok:
-            raise UsageError(f"--{name}: {value!r} must be {'>= 0' if name == 'obstacle' else 'positive'}")
-    key = {"D": D, "H": H, "limits": limits.as_dict(), "budget": budget, "samples": args.samples, "seed": args.seed,
-           "family": args.family}
+            raise UsageError(f"--{name}: {value!r} must be {wanted}")
+    key = {"D": D, "H": H, "limits": limits.as_dict(), "simulations": simulations, "budget": budget,
+           "samples": args.samples, "seed": args.seed, "family": args.family}
     row = cached(args.cache, f"design_D{D:g}_H{H:g}_{args.limits}_s{args.seed}_{args.family}", key,
-                 lambda: designer.design(D, obstacle=H, limits=limits, budget=budget, samples=args.samples,
-                                         seed=args.seed, family=args.family).row(),
+                 lambda: designer.design(D, obstacle=H, limits=limits, simulations=simulations, budget=budget,
+                                         samples=args.samples, seed=args.seed, family=args.family).row(),
                  modules=["biped.analysis.design", "biped.engine.torso_landing"])
     print(format_design(row))
     return 0 if row["feasible"] else 3
