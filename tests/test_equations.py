@@ -80,7 +80,7 @@ def test_reduced_stance_equals_body_stance_on_the_chain():
                  eq.theta_d[1]: R(-7, 10), eq.theta_d[2]: R(11, 10), eq.theta_dd[0]: 2, eq.theta_dd[1]: -1,
                  eq.theta_dd[2]: R(1, 2)}
     reduced = (A * eq.theta_dd - b).xreplace(th_values)
-    body = [eq._substitute_angles(e).xreplace(th_values)
+    body = [eq.substitute_angles(e).xreplace(th_values)
             for e in (eq.eq12_com_height(), eq.eq13_angular_momentum(), eq.eq14_zmp())]
     for r, s in zip(reduced, body):
         assert sp.simplify(r - s) == 0

@@ -90,8 +90,8 @@ def test_the_zmp_is_computed_in_the_zmp_module():
     assert "zmp_abscissa(" in text["engine/outcomes.py"] and "zmp_moment_samples(" in text["engine/outcomes.py"]
     assert "zmp_x(" in text["engine/trajectory.py"]
     assert {name for name, t in text.items() if re.search(r"def \w*zmp\w*\(", t)} == {
-        "model/zmp.py", "engine/trajectory.py", "model/equations.py"}
-    # the trajectory's properties call zmp.zmp_x and zmp.zmp_moment; equations.py is the SymPy derivation
+        "model/zmp.py", "engine/trajectory.py", "model/equations_support.py"}
+    # the trajectory's properties call zmp.zmp_x and zmp.zmp_moment; equations_support.py is the SymPy derivation
 
 
 def test_no_second_engine():
