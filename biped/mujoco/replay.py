@@ -42,7 +42,7 @@ from .gains import HOLD, LANDING_TRACKING, SOFT_TRACKING, TRACKING, Gains  # noq
 from .mjcf import Robot, build, generalized
 from .plan import first_torque
 from .sim import Perturbation, Replay, preload, run, static_torques
-from .tracking import PlanReplay, planned_touchdown_index
+from .tracking import PlanReplay, ReplayOptions, planned_touchdown_index
 from .verdict import Landing, judge
 
 ENGINE = {"name": "MuJoCo", "version": mujoco.__version__}
@@ -115,7 +115,7 @@ def replay(trajectory: Trajectory, *, feedback: Gains | None = None, torso_mass_
     """Run ``trajectory`` forward in MuJoCo and return the :class:`biped.mujoco.sim.Replay`.
 
     ``feedback``, ``hold_time``, ``hold`` and ``retime``: the controller's options
-    (:class:`biped.mujoco.tracking.PlanReplay`); ``torso_mass_factor``, ``initial_angle_error``, ``delay``,
+    (:class:`biped.mujoco.tracking.ReplayOptions`); ``torso_mass_factor``, ``initial_angle_error``, ``delay``,
     ``mu`` and ``floor_shift``: the world's :class:`biped.mujoco.sim.Perturbation`; ``torque_limit``: (3,)
     N m, every joint torque (motor and servo together) saturates at +-this (ankle, knee, hip): a preset's
     ``*_torque`` (:mod:`biped.analysis.limits`). With a delay the joints start holding the start posture
@@ -135,8 +135,9 @@ def replay(trajectory: Trajectory, *, feedback: Gains | None = None, torso_mass_
     resting = static_torques(robot, start)
     first = first_torque(trajectory, tau_plan) if delay == 0 else resting
     preload(robot, d, start, first, trajectory.grf[0, 1] if delay == 0 else params.total_mass * params.g)
+    options = ReplayOptions(feedback=feedback, hold_time=hold_time, hold=hold, retime=retime)
     controller = PlanReplay(trajectory, robot, generalized(trajectory.q), generalized(trajectory.qd), tau_plan,
-                            feedback=feedback, hold_time=hold_time, hold=hold, retime=retime, resting=resting)
+                            options, resting)
     shift_at = 0.5 * float(trajectory.q[controller.touchdown, 0]) if floor_shift else 0.0  # m
     return run(robot, d, controller, start=controller.time(), perturbation=world, shift_at=shift_at,
                torque_limit=limit)

@@ -9,6 +9,8 @@ Times in s, angles in rad, torques in N m.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from ..engine.trajectory import FLIGHT, Trajectory
@@ -23,8 +25,9 @@ def planned_touchdown_index(trajectory: Trajectory) -> int:
     return int(np.flatnonzero(np.asarray(trajectory.phase) == FLIGHT)[-1])
 
 
-class PlanReplay:
-    """Follow ``trajectory`` (its torques ``torque``, (N, 3) N m, its qpos and qvel (N, 6)) in ``robot``.
+@dataclass(frozen=True)
+class ReplayOptions:
+    """The plan-following controller's options.
 
     feedback : Gains or None
         None: open loop, the planned torques only. Otherwise feed-forward plus joint PD on the planned
@@ -38,7 +41,19 @@ class PlanReplay:
         A late floor is met on the plan's clock: the planned landing begins in the air, the leg already
         absorbing, so that the foot meets the floor at the small speed of the planned deceleration, not
         at the body's speed. The samples after an early touchdown are not on the plan's times.
-    resting : (3,) N m, the torques that hold the start posture (what a delayed actuator applies first).
+    hold : the hold's gains (its support gains, taken by MuJoCo's position servos).
+    """
+
+    feedback: Gains | None = None
+    hold_time: float = 0.0
+    hold: Gains = HOLD
+    retime: bool = False
+
+
+class PlanReplay:
+    """Follow ``trajectory`` (its torques ``torque``, (N, 3) N m, its qpos and qvel (N, 6)) in ``robot``
+    with ``options`` (:class:`ReplayOptions`); ``resting``: (3,) N m, the torques that hold the start
+    posture (what a delayed actuator applies first).
 
     The plan's torque over each step is its value at the step's midpoint (interpolated within the
     phase, :func:`biped.mujoco.plan.interpolate`): RK4 holds a control constant over a step.
@@ -48,11 +63,11 @@ class PlanReplay:
     #: constant at least two steps, so contact forces depend on it)
     forward_at_new_step = True
 
-    def __init__(self, trajectory: Trajectory, robot, qpos, qvel, torque, *, feedback: Gains | None,
-                 hold_time: float, hold: Gains = HOLD, retime: bool = False, resting=None):
+    def __init__(self, trajectory: Trajectory, robot, qpos, qvel, torque, options: ReplayOptions, resting=None):
         self.t_plan = np.asarray(trajectory.t)
         self.torso = trajectory.q[:, PHI[3]]
-        self.qpos, self.qvel, self.feedback, self.hold = qpos, qvel, feedback, hold
+        self.qpos, self.qvel, self.feedback, self.hold = qpos, qvel, options.feedback, options.hold
+        hold_time, retime = options.hold_time, options.retime
         phase = np.asarray(trajectory.phase)
         self.feedforward = interpolate(self.t_plan, torque, phase, 0.5 * (self.t_plan[:-1] + self.t_plan[1:]))
         self.final = qpos[-1].copy()

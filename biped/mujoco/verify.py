@@ -1,11 +1,11 @@
-"""MuJoCo's check of any planned jump given as a torque and state history (issue 18's hook).
+"""MuJoCo's check of any planned jump given as a torque and state history.
 
 :func:`verify` takes a :class:`~biped.engine.trajectory.Trajectory` (the states q, qd, qdd at every
 sample; the torques are its Newton-Euler ones, :mod:`biped.analysis.inverse_dynamics`) and returns
 :func:`biped.mujoco.replay.dynamics_record`'s record: MuJoCo's inverse dynamics against ours, the open-loop
 and tracking replays against the plan, the landing held, and the robustness table of
 :data:`biped.mujoco.replay.ROBUSTNESS`. ``campaign``, a function of the Trajectory returning a JSON
-value, adds another study under ``"campaign"``: the hook for issue 17's randomized robustness campaign,
+value, adds another study under ``"campaign"``: the hook for the randomized robustness campaign,
 so that the optimal jump gets the same campaign as the safe jump without a copy of it (notebook 9 passes
 ``lambda r: biped.mujoco.campaign.campaign(r, 20, limits=H1)``: plan tracked, torques saturated at h1).
 ``landing``, a function of the Trajectory returning a :class:`biped.mujoco.verdict.Landing`, replaces the
