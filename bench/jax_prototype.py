@@ -2,7 +2,7 @@
 docs/speed.md.
 
 The same reduced jump as :func:`biped.engine.kernel.integrate` (stance with the projection, flight with the gap
-polynomials, the generated systems of ``biped/model/generated/scalar.py`` evaluated with ``jax.numpy``),
+polynomials, the generated systems of ``biped/model/generated/scalar_*.py`` evaluated with ``jax.numpy``),
 ``jax.jit`` + ``jax.vmap`` in float64, the ``paper`` profile, and the step doubling of the error control
 as two runs (dt and dt/2). ``vmap`` needs one trip count for every jump, so each loop runs the largest step
 count of the batch with a zero step (h = 0) past a jump's own. Outcomes: the takeoff state and the foot's
@@ -12,11 +12,12 @@ finite difference.
 
 JAX is not in environment.txt (the engine is Numba's). To run this, in a separate environment::
 
-    python3 -m venv /tmp/jaxenv && /tmp/jaxenv/bin/pip install numpy==2.4.6 jax==0.10.2 jaxlib==0.10.2
+    python3 -m venv /tmp/jaxenv && /tmp/jaxenv/bin/pip install numpy==2.4.6 numba==0.68.1 jax==0.10.2 jaxlib==0.10.2
     /tmp/jaxenv/bin/python bench/jax_prototype.py [--jumps 10000]
 
-(jax 0.10.2 is the newest release for Python 3.11.) It imports from ``biped`` only modules without Numba
-(parameters, gap, phases, sweep's sampling).
+(jax 0.10.2 is the newest release for Python 3.11.) It imports from ``biped`` only parameters, gap, phases,
+kinematics' CoM coefficients and the sweep's sampling; gap and kinematics need Numba importable (they
+decorate functions with it; nothing here compiles them).
 """
 
 from __future__ import annotations
@@ -56,10 +57,11 @@ def build(jax, params, ns_max: int, nf_max: int):
     from biped.model import gap
     from biped.model.kinematics import com_chain
 
-    source = (ROOT / "biped" / "model" / "generated" / "scalar.py").read_text().replace("from math import cos, sin",
-                                                                               "from jax.numpy import cos, sin")
-    generated: dict = {}
-    exec(compile(source, "scalar.py (jax)", "exec"), generated)
+    generated: dict = {}  # the two reduced systems' generated source, with jax.numpy's sin and cos
+    for name in ("stance_reduced", "flight_reduced"):
+        path = ROOT / "biped" / "model" / "generated" / f"scalar_{name}.py"
+        source = path.read_text().replace("from math import cos, sin", "from jax.numpy import cos, sin")
+        exec(compile(source, f"{path.name} (jax)", "exec"), generated)
     c = tuple(float(v) for v in params.model_constants)
     g = params.g
     K = com_chain(params).tolist()  # CoM from the ankle, per u_j
@@ -178,7 +180,7 @@ def main(argv=None) -> int:
     import numpy as np
 
     from biped.model.parameters import Parameters
-    from biped.analysis.sweep import sample
+    from biped.analysis.sweep_sampling import sample
 
     p = Parameters()
     values = sample(args.jumps, 0)

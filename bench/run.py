@@ -1,8 +1,8 @@
 """``make bench``: the compiled kernel (one jump, 10,000 jumps), the body formulation and scipy's
 solve_ivp on the same jumps, in one run; error control on everywhere the engine runs.
 
-One process, one set of configurations (``biped.analysis.sweep.sample`` with the sweep's default ranges and a
-fixed seed). Measured:
+One process, one set of configurations (``biped.analysis.sweep_sampling.sample`` with the sweep's default
+ranges and a fixed seed). Measured:
 
 - ``kernel, one jump``: :func:`biped.engine.jump.simulate` (reduced) on configuration 1, after its first call;
   the first call's cost in a fresh process, with an empty Numba cache (compile) and with a filled one
@@ -55,7 +55,7 @@ from biped.model.kinematics import centre_of_mass  # noqa: E402
 from biped.model.parameters import Parameters  # noqa: E402
 from biped.model.profiles import CORNER, END_VALUE  # noqa: E402
 from biped.engine.outcomes import OUTCOMES  # noqa: E402
-from biped.analysis.sweep import sample  # noqa: E402
+from biped.analysis.sweep_sampling import sample  # noqa: E402
 
 #: Outcomes whose differences measure accuracy (values at takeoff and landing: m, m/s, s).
 ACCURACY = ("takeoff_com_x", "takeoff_com_y", "takeoff_com_velocity_x", "takeoff_com_velocity_y", "flight_time",
@@ -318,7 +318,7 @@ def main(argv=None) -> int:
     for entry in methods.values():
         entry["speedup_vs_body"] = entry["jumps_per_second"] / base
     report["configurations"] = {"seed": args.seed, "jumps": args.jumps, "slow_jumps": len(slow),
-                                "ranges": "biped.analysis.sweep.DEFAULT_RANGES", "dt": Parameters().dt, "tol": Parameters().tol}
+                                "ranges": "biped.analysis.sweep_sampling.DEFAULT_RANGES", "dt": Parameters().dt, "tol": Parameters().tol}
     report["machine"] = {"cpus": os.cpu_count(), "usable_cpus": cores, "python": platform.python_version(),
                          "numpy": np.__version__, "numba": numba.__version__, "load_average_at_end": os.getloadavg()}
     args.output.parent.mkdir(parents=True, exist_ok=True)

@@ -2,16 +2,29 @@ from biped.model import codegen
 
 
 def test_generated_source_is_up_to_date():
-    """Regenerating from biped.model.equations changes nothing (run `make generate` after editing it)."""
-    for name, text in codegen.generate().items():
+    """Regenerating from biped.model.equations changes nothing (run `make generate` after editing it), and
+    generated/ holds nothing else (``make generate`` removes a module it no longer writes)."""
+    texts = codegen.generate()
+    for name, text in texts.items():
         assert (codegen.GENERATED / name).read_text() == text, f"biped/model/generated/{name} is stale"
+    assert sorted(p.name for p in codegen.GENERATED.glob("*.py")) == sorted(texts)
 
 
 def test_scalar_and_batched_share_one_body():
+    """Each system is printed once: its scalar and batched modules differ only in their header, and the
+    index modules scalar.py and batched.py name every system."""
     texts = codegen.generate()
-    scalar = texts["scalar.py"].split("import cos, sin", 1)[1]
-    batched = texts["batched.py"].split("import cos, sin", 1)[1]
-    assert scalar == batched
+    for name in codegen.SYSTEMS:
+        scalar = texts[f"scalar_{name}.py"].split("import cos, sin", 1)[1]
+        batched = texts[f"batched_{name}.py"].split("import cos, sin", 1)[1]
+        assert scalar == batched and f"\ndef {name}(" in scalar, name
+    from biped.model.generated import batched, scalar
+
+    for name in codegen.SYSTEMS:
+        assert getattr(scalar, name).__module__ == f"biped.model.generated.scalar_{name}"
+        assert getattr(batched, name).__module__ == f"biped.model.generated.batched_{name}"
+        assert getattr(scalar, name).__globals__["sin"].__module__ == "math"
+        assert getattr(batched, name).__globals__["sin"] is __import__("numpy").sin
 
 
 def test_compact_systems_are_the_scalar_ones():
