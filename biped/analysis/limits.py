@@ -62,8 +62,9 @@ class CheckLimits:
         [-pi/6, 2.5].
     ground_tolerance : how far below y = 0 a point may be before it counts as in the ground, m.
     max_grf : largest vertical ground force accepted, in weights m g, averaged over ``grf_window`` s.
-        h1: 3.5 m g over 5 ms. The paper's stance needs 3 m g; its landing held in MuJoCo peaks at
-        30-33 m g (8660 N and 9432 N, docs/mujoco.md); the landing-aware runs of notebook 3 7.0-7.5.
+        h1: 3.5 m g over 5 ms. The paper's stance needs 3 m g (eq. 12's 2 g plus gravity); its landing
+        held in MuJoCo peaks far above (docs/mujoco.md), the landing-aware runs of notebook 3 above too
+        (docs/landing.md).
     grf_window : s, the averaging window of ``max_grf`` (0: the raw peak of the samples).
     ankle_torque, knee_torque, hip_torque : peak joint torque, N m (two Unitree H1 legs).
     ankle_speed, knee_speed, hip_speed : peak joint speed, rad/s (one H1 joint).

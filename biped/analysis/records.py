@@ -1,7 +1,7 @@
 """A jump as a record of plain numbers: what ``results.json`` and ``<name>.json`` hold (written by
 :mod:`biped.io.files`).
 
-Names are those of the notebooks issue's ``results.json``: ``parameters`` (every parameter by name,
+Names are those of ``results.json`` (docs/reports.md): ``parameters`` (every parameter by name,
 derived inertias included), ``takeoff``, ``flight_time``, ``foot_horizontal_distance``,
 ``foot_max_height``, ``com_max_height``, ``max_constraint_residual``, ``max_abs_angular_momentum``,
 ``max_abs_zmp``, ``paper`` with the paper's reported values where it reports any, ``checks`` and

@@ -20,8 +20,8 @@ CHUNK_BYTES_PER_JUMP = 2_600
 
 #: Bytes a running jump holds per RK4 step of the passes it keeps at once (per thread of a chunk: the
 #: samples of the jump at dt and at dt/2, 37 floats a step, and its outcomes' temporaries): a bound on
-#: the peak resident size per step held, rounded up from the measured 362-418 B (docs/sweeps.md "Speed
-#: and memory" names the jumps; ``tests/test_sweep.py`` checks it on one jump).
+#: the peak resident size per step held (``tests/test_sweep.py`` checks it on one jump; docs/sweeps.md
+#: "Speed and memory" gives the measured sizes, the jumps and the command).
 STEP_BYTES = 500
 
 

@@ -83,7 +83,7 @@ class LandingPlan:
     rise : m, how far the CoM rises again after the drop, in ``rise_time`` s (rest to rest), to stand taller.
     rest_tolerance : m, the landing ends when the CoM is this close over the foot centre.
     aim : ``"capture"`` (the foot lands where the landing can stop the CoM, :func:`capture_gap`) or
-        ``"velocity"`` (where the CoM velocity points at the ankle, the issue's first idea: it cannot
+        ``"velocity"`` (where the CoM velocity points at the ankle, the first idea for it: it cannot
         come to rest, and :func:`simulate_landing` says so).
     max_duration : s, the longest landing accepted.
     torso : None (the landing above: ZMP at the foot centre, H_cm = 0), or the torso's rest angle phi3
@@ -175,7 +175,7 @@ def solve_profile(x0: float, vx0: float, y0: float, v0: float, params: Parameter
     the foot landed where no landing with the ZMP at the foot centre can stop the robot.
     """
     from scipy.optimize import (
-        brentq,  # here: importing scipy.optimize costs a notebook 0.5 s, most never land
+        brentq,  # here: scipy.optimize is slow to import, and most jumps never land
     )
 
     def miss(drop):

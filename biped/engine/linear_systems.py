@@ -14,7 +14,7 @@ import numpy as np
 from numba.extending import register_jitable
 
 #: Largest accepted condition number. The paper's configurations stay below 1e4 through the whole jump
-#: (measured in tests/test_linear_systems.py); a leg stretched in line gives 1e16 or inf.
+#: (tests/test_linear_systems.py checks it); a leg stretched in line gives 1e16 or inf.
 MAX_CONDITION = 1e8
 
 

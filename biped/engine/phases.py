@@ -68,9 +68,9 @@ def planned_foot(com_x, com_y, gap_x, gap_y):
 
 
 #: Factor on RK4's asymptotic error estimate 16/15 |y_dt - y_dt/2|: where a jump is not quite in the
-#: asymptotic regime (near the edge of what dt resolves) the true error of y_dt can exceed it (measured:
-#: by 0.5 % on tests/test_error_control.py's near-edge jumps); with the factor the estimate still bounds it,
-#: and stays within a factor 3 of the true error on smooth jumps (the same test file).
+#: asymptotic regime (near the edge of what dt resolves) the true error of y_dt can exceed it (by 0.5 % on
+#: tests/test_error_control.py's near-edge jumps); with the factor the estimate still bounds it, and stays
+#: within a factor 3 of the true error on smooth jumps (the same test file checks both).
 SAFETY = 1.5
 
 

@@ -1,5 +1,5 @@
-"""The torso-pitch landing (this project's extension of the landing, issue 17): the CoM's path and the
-torso's pitch prescribed, the ZMP free within the foot.
+"""The torso-pitch landing (this project's extension of the landing): the CoM's path and the torso's
+pitch prescribed, the ZMP free within the foot.
 
 The landing of :mod:`biped.engine.landing` keeps eqs. (13)-(14) (ZMP at the foot centre, H_cm = 0), so
 with the CoM's path prescribed nothing is left to hold the torso up: as the legs fold, the torso pitches
@@ -31,10 +31,9 @@ the foot, |x_zmp| <= l0 / 2 (:func:`check_support`, besides :mod:`biped.analysis
 root-finding: x(s) is prescribed and comes to rest by construction; the touchdown offset is a plan
 parameter (``touchdown_offset``) that the flight delivers (:func:`biped.engine.landing.landing_gap`).
 
-Measured on the safe 0.546 m jump of the designer (docs/safe-jump.md, run ``safe_jump_far``, dt = 1 ms,
-error estimate 7.4e-9): the torso from 0.76 rad at touchdown to 1.54 rad, |x_zmp| up to 0.092 m,
-|H_cm| up to 1.8 kg m^2/s, the CoM at rest 1e-14 m from the foot centre; tests/test_torso_landing.py
-holds the paths to 1e-12 m and the ZMP to the inverse dynamics' centre of pressure to 1e-9 m.
+Accuracy: tests/test_torso_landing.py holds the CoM and torso to their paths to 1e-12 m (rad) and the
+ZMP to the inverse dynamics' centre of pressure to 1e-9 m; docs/safe-jump.md follows the torso, the ZMP
+and H_cm over the designer's safe jump's landing.
 """
 
 from __future__ import annotations

@@ -7,12 +7,8 @@ animated GIF whose bytes depend on the trajectory and the arguments only: frames
 size and reduced by averaging each 2 x 2 block of pixels (antialiasing), one palette for the whole GIF
 is found by median-cut quantisation of a sample of its frames (:data:`PALETTE_FRAMES`) and every frame
 is mapped onto it without dithering, and a GIF carries no date. Every frame of every jump drawn with
-the same ``extent`` is at the same scale.
-
-Cost, measured on the run config2_landing (318 frames; ``write_animation`` timed in one process on the
-shared 2-core machine): 1.6 s, against 10.3 s for the earlier Lanczos reduction with a median-cut
-palette per frame (whose palettes also shifted the links' colours from frame to frame); the GIF is
-0.6 MB instead of 2.2 MB.
+the same ``extent`` is at the same scale, and in the same colours (one palette; a palette per frame
+would shift the links' colours from frame to frame). What a GIF costs to write: docs/reports.md.
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Notebook 9's figures: the optimal jump's joint loads against their limits (issue 18)."""
+"""Notebook 9's figures: the optimal jump's joint loads against their limits."""
 
 from __future__ import annotations
 
