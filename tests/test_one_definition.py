@@ -100,3 +100,101 @@ def test_no_second_engine():
     assert "reduced_systems.py" not in text
     assert not re.search(r"integrate_phase\(rates, times, np\.concatenate\(\[theta0", text["engine/stance.py"])
     assert "def _horner" not in "".join(text.values())
+
+
+# -- the coordinates' index lists and the whole-body CoM: biped.model.kinematics -----------------------
+#: A literal list or tuple of three or more integers on one line (``[0, 3, 6, 9]``, ``(5, 8, 11)``).
+INTEGER_SEQUENCE = re.compile(r"[\[(][ \t]*(\d+(?:[ \t]*,[ \t]*\d+){2,})[ \t]*,?[ \t]*[\])]")
+#: A slice every third coordinate (``q[:, 0::3]``).
+EVERY_THIRD = re.compile(r"\b\d*::3\b")
+#: The whole-body CoM written out: a product with the masses (``m @ q[...]``, ``q[...] @ masses``), the
+#: four links' terms summed and divided (``(m0 * x0 + m1 * x1 + ...) / M``, ``(masses[0] * q[k, 0] + ...) /
+#: m``; not eq. (11)'s ground reaction, which sums the links' m_i a_i undivided), a division by the total
+#: mass (not a weight, ``total_mass * g``), a symbolic sum over the links.
+COM_SUM = re.compile(r"\bmasses\)?[ \t]*@|@[ \t]*(?:np\.asarray\()?[\w.]*\bmasses\b"
+                     r"|\bm0 \* \w+(?:\[[^]]*\])? \+ m1 \*[^\n]*\) /"
+                     r"|\bmasses\[0\] \* [^+\n]+ \+ masses\[1\] \*[^\n]*\) /"
+                     r"|/[ \t]*\(?[\w.]*\btotal_mass\b(?![ \t]*\*)"
+                     r"|sum\(m\[i\] \* link\(i\)")
+
+#: Where the whole-body CoM may be written out: its one numeric home (:mod:`biped.model.kinematics`:
+#: ``centre_of_mass``, ``com_weights``, ``com_chain``); the SymPy derivation that states it (eqs. 12,
+#: 17-18), which tests/test_kinematics.py holds kinematics to; and the compiled twin the kernel's outcomes
+#: and the angular momentum call from Numba, which cannot call the NumPy one
+#: (:func:`test_the_compiled_centre_of_mass_is_kinematics`).
+COM_HOMES = {"model/kinematics.py", "model/equations_support.py", "model/samples.py"}
+
+
+def coordinate_index_lists(text: str) -> list[str]:
+    """The literal index lists of the 12 (or 24, with the rates) coordinates in ``text``: every third
+    index (``[0, 3, 6, 9]``, ``[5, 8, 11]``, ``[17, 20, 23]``), Lagrange's (0, 1, 2, 5, 8, 11), ``0::3``."""
+    found = []
+    for match in INTEGER_SEQUENCE.finditer(text):
+        numbers = [int(n) for n in re.split(r"[ \t]*,[ \t]*", match.group(1))]
+        if max(numbers) < 24 and (all(b - a == 3 for a, b in zip(numbers, numbers[1:]))
+                                   or numbers == [0, 1, 2, 5, 8, 11]):
+            found.append(match.group(0))
+    return found + EVERY_THIRD.findall(text)
+
+
+@pytest.mark.parametrize("text, expected", [
+    ("q[:, [0, 3, 6, 9]] += x", ["[0, 3, 6, 9]"]), ("th = x[[5, 8, 11]]", ["[5, 8, 11]"]),
+    ("w = x[[17, 20, 23]]", ["[17, 20, 23]"]), ("S = (0, 1, 2, 5, 8, 11)", ["(0, 1, 2, 5, 8, 11)"]),
+    ("q[..., 1::3]", ["1::3"]), ("q[:, X + RATES]", []), ("colour = (230, 25, 75)", []), ("(0, 0, 1)", []),
+])
+def test_the_index_list_finder_finds_index_lists(text, expected):
+    assert coordinate_index_lists(text) == expected
+
+
+@pytest.mark.parametrize("text, found", [
+    ("vy = float(np.asarray(params.masses) @ qd[-1, Y] / params.total_mass)", True),
+    ("com = q[takeoff, X] @ masses", True), ("x = q[..., X] @ m - q[..., 0]  # m = com_weights(params)", False),
+    ("return (m0 * x0 + m1 * x1 + m2 * x2 + m3 * x3) / params.total_mass", True),
+    ("out[k, 0] = (masses[0] * q[k, 0] + masses[1] * q[k, 3] + masses[2] * q[k, 6]) / m", True),
+    ("out[k, 0] = masses[0] * qdd[k, 0] + masses[1] * qdd[k, 3] + masses[2] * qdd[k, 6]", False),
+    ("weight = params.total_mass * params.g", False), ("force / (p.total_mass * p.g)", False),
+    ("xs = sum(m[i] * link(i)[0] for i in range(4)) / M_TOTAL", True),
+])
+def test_the_com_finder_finds_com_sums(text, found):
+    assert bool(COM_SUM.search(text)) == found
+
+
+def test_the_coordinates_index_lists_are_named_in_kinematics():
+    """No module of biped/ but biped/model/kinematics.py spells the coordinates' index lists: the others
+    use its X, Y, PHI, ANGLES and RATES (``q[:, X]``, ``x[ANGLES + RATES]``; issue 25)."""
+    found = {name: lists for name, text in sources().items()
+             if name != "model/kinematics.py" and (lists := coordinate_index_lists(text))}
+    assert not found, f"literal coordinate index lists (use biped.model.kinematics' X, Y, PHI, ANGLES, RATES): {found}"
+
+
+def test_the_whole_body_com_is_computed_in_kinematics():
+    """No module of biped/ writes out the whole-body CoM but its homes (:data:`COM_HOMES`): the others
+    call kinematics.centre_of_mass, or com_weights where their arithmetic must stay as it was (issue 25)."""
+    found = {name: [m.group(0) for m in COM_SUM.finditer(text)] for name, text in sources().items()
+             if name not in COM_HOMES and COM_SUM.search(text)}
+    assert not found, f"whole-body CoM sums outside biped.model.kinematics: {found}"
+
+
+def test_the_former_com_copies_call_kinematics():
+    """The engine's former copies of the CoM sum (issue 25) call biped.model.kinematics.centre_of_mass."""
+    text = sources()
+    for name in ("engine/stance.py", "engine/jump.py", "engine/torso_landing.py", "engine/landing.py",
+                 "engine/flight.py"):
+        assert "centre_of_mass(" in text[name] and "import" in text[name], name
+
+
+def test_the_compiled_centre_of_mass_is_kinematics():
+    """The compiled twin (biped.model.samples.centre_of_mass, for the kernel's outcomes) gives
+    kinematics.centre_of_mass's CoM to rounding, on random states of random robots."""
+    import numpy as np
+
+    from biped.model import samples
+    from biped.model.kinematics import centre_of_mass
+    from biped.model.parameters import Parameters
+
+    rng = np.random.default_rng(25)
+    for _ in range(20):
+        params = Parameters(**{f"m{i}": float(rng.uniform(0.5, 40.0)) for i in range(4)})
+        q = rng.normal(size=(50, 12))
+        compiled = samples.centre_of_mass(q, np.asarray(params.masses, dtype=float))
+        np.testing.assert_allclose(compiled, centre_of_mass(q, params), rtol=1e-14, atol=1e-15)
