@@ -1,0 +1,370 @@
+"""The nonlinear program of one :class:`~biped.analysis.collocation.problem.Problem` (CasADi's ``Opti``):
+its variables and constraints phase by phase, the objective, and its start from a
+:class:`~biped.analysis.collocation.guess.Guess`.
+
+**Transcription.** Nodes carry the state (s, s_d), the acceleration s_dd, the torques and (in support)
+R and M_z; each interval's midpoint carries s_dd (and R, M_z). The acceleration is quadratic through node,
+midpoint and next node, and the state follows by exact integration (Simpson's weights,
+:mod:`biped.analysis.collocation.interpolation`):
+
+    s_d(h) = s_d0 + h (a0 + 4 am + a1) / 6,   s(h) = s0 + h s_d0 + h^2 (a0 + 2 am) / 6
+
+The torques are linear over each interval (:attr:`Problem.linear_torque`); the mesh is graded per phase
+(:attr:`Problem.grading`: fine at takeoff and after touchdown). Lagrange's equations
+(:mod:`biped.analysis.collocation.dynamics`) hold at every node and midpoint; the checks' limits with the
+problem's margins hold there and at the problem's check points (module docstring of
+:mod:`biped.analysis.collocation.problem`). Torques are scaled by their limits and forces by the weight.
+
+The program is built in one order (variables and constraints phase by phase, as :class:`Transcription`
+adds them), which fixes IPOPT's iterates: a change of order is a change of result.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ...engine.trajectory import FLIGHT
+from ...model.parameters import Parameters
+from ..inverse_dynamics import JOINTS
+from .dynamics import com_x, flexion, generalised_force, joint_rates, lagrange_with, point_heights
+from .guess import Guess
+from .interpolation import position_weights, quadratic, velocity_weights
+from .problem import EFFORT_WEIGHT, PHASE_CODES, PHASES, Problem
+from .reading import phase_nodes
+from .solution import Solution
+
+
+@dataclass(frozen=True)
+class Bounds:
+    """The checks' limits with the problem's margins, as the constraints use them.
+
+    keep : 1 - the margins' fraction.  mu : the design friction coefficient.  weight : m g, N.
+    tau_max, speed_max, power_max : (3,) N m (the limit itself: torques are scaled by it), rad/s and W
+    (with the margin).  knee_range, hip_range : (min, max) rad, with the angle margin.  half_foot : m, the
+    ZMP's room either side of the foot centre.  max_grf : m g, the limits' (``keep`` is applied at use).
+    """
+
+    keep: float
+    mu: float
+    weight: float
+    tau_max: np.ndarray
+    speed_max: np.ndarray
+    power_max: np.ndarray
+    knee_range: tuple
+    hip_range: tuple
+    half_foot: float
+    max_grf: float
+
+
+def bounds(params: Parameters, problem: Problem) -> Bounds:
+    """The :class:`Bounds` of ``problem`` for the robot ``params``; ValueError for a friction margin above
+    the checks' mu or a ``rest_offset`` the ZMP margin leaves no room for."""
+    lim, margin = problem.limits, problem.margins
+    keep = 1.0 - margin.fraction
+    mu = margin.mu(lim)  # the design friction coefficient
+    weight = params.total_mass * params.g
+    tau_max = np.array([getattr(lim, f"{j}_torque") for j in JOINTS])
+    speed_max = keep * np.array([getattr(lim, f"{j}_speed") for j in JOINTS])
+    power_max = keep * np.array([getattr(lim, f"{j}_power") for j in JOINTS])
+    knee_range = (lim.knee_min + margin.angle, lim.knee_max - margin.angle)
+    hip_range = (lim.hip_min + margin.angle, lim.hip_max - margin.angle)
+    half_foot = params.l0 / 2 - margin.zmp
+    if problem.rest_offset is not None and problem.rest_offset > half_foot:
+        raise ValueError(f"rest_offset: {problem.rest_offset!r} m is not inside the foot's {half_foot:g} m "
+                         "(half its length less the ZMP margin)")
+    return Bounds(keep=keep, mu=mu, weight=weight, tau_max=tau_max, speed_max=speed_max, power_max=power_max,
+                  knee_range=knee_range, hip_range=hip_range, half_foot=half_foot, max_grf=lim.max_grf)
+
+
+def dynamics_functions(params: Parameters, b: Bounds):
+    """CasADi functions of one point: ``residual(s, v, a, u, f)`` = M a - b - Q (Lagrange's equations,
+    torques u in tau_max, forces f in m g), and ``inverse(s, v, a)`` -> (u, f), the torques and ground
+    force the motion needs (inverse dynamics, as the checks compute it)."""
+    import casadi as ca
+
+    lagrange = lagrange_with(ca.sin, ca.cos)
+    constants = params.model_constants
+    tau_max, weight = b.tau_max, b.weight
+    sx, vx, ax = ca.SX.sym("s", 6), ca.SX.sym("v", 6), ca.SX.sym("a", 6)
+    ux, fx = ca.SX.sym("u", 3), ca.SX.sym("f", 3)
+    out = lagrange([sx[i] for i in range(6)], [vx[i] for i in range(6)], constants)
+    M = ca.reshape(ca.vertcat(*out[:36]), 6, 6).T
+    b_ = ca.vertcat(*out[36:])
+    Q = ca.vertcat(*generalised_force([ux[i] * tau_max[i] for i in range(3)],
+                                      [fx[0] * weight, fx[1] * weight, fx[2] * weight]))
+    residual = ca.Function("residual", [sx, vx, ax, ux, fx], [M @ ax - b_ - Q])
+    # inverse dynamics of a motion, as the checks compute it (Newton-Euler from the torso down, the
+    # ground's force from the whole body's momentum): Q = M s_dd - b read back as torques and (R, M_z)
+    qx = M @ ax - b_
+    t3 = qx[5]
+    t2 = qx[4] + t3
+    t1 = qx[3] + t2
+    inverse = ca.Function("inverse", [sx, vx, ax], [ca.vertcat(t1, t2, t3) / tau_max,
+                                                     ca.vertcat(qx[0], qx[1], qx[2] + t1) / weight])
+    return residual, inverse
+
+
+def mesh(problem: Problem, p: int):
+    """Phase ``p``'s interval widths (fractions of its duration) and its node times as fractions, 0 to 1."""
+    widths = problem.widths(p)
+    edges = np.concatenate([[0.0], np.cumsum(widths)])
+    edges[-1] = 1.0
+    return widths, edges
+
+
+@dataclass(frozen=True)
+class PhaseVariables:
+    """One phase's quantities in the program. S, V, A (6, n + 1) and Am (6, n): s, s_d, s_dd at the
+    nodes and midpoints (in support the foot's rows are constants); U (3, n + 1), Um (3, n): torques in
+    tau_max; F, Fm: (R_x, R_y, M_z) in m g (zeros in flight). Sj, Vj, Aj, Amj: the decision variables
+    of the coordinates ``free`` (all six in flight, the joint angles in support)."""
+
+    S: object
+    V: object
+    A: object
+    Am: object
+    U: object
+    Um: object
+    F: object
+    Fm: object
+    Sj: object
+    Vj: object
+    Aj: object
+    Amj: object
+    free: slice
+
+
+class Transcription:
+    """The program of ``problem`` for the robot ``params``, built on construction (``opti``, the
+    durations ``T``, the travel ``travel``, the effort ``effort`` and each phase's :class:`PhaseVariables`
+    in ``phases``). :meth:`start` sets its initial point from a guess."""
+
+    def __init__(self, params: Parameters, problem: Problem):
+        import casadi as ca
+
+        self.ca, self.params, self.problem = ca, params, problem
+        self.bounds = bounds(params, problem)
+        self.residual, self.inverse = dynamics_functions(params, self.bounds)
+        self.opti = ca.Opti()
+        self.T = [self.opti.variable() for _ in PHASES]
+        self.travel = self.opti.variable()
+        self.phases: list[PhaseVariables] = []
+        self.effort = 0
+        for p in range(len(PHASES)):
+            self._add_phase(p)
+        if problem.objective == "travel":
+            self.opti.minimize(-self.travel + EFFORT_WEIGHT * self.effort)
+        else:
+            self.opti.subject_to(self.travel == problem.travel)
+            self.opti.minimize(self.effort)
+
+    # -- the constraints at one point ---------------------------------------------------------------
+    def limits_at(self, support, s, v, u, f):
+        """The checks' limits (with the margins) at one point: torques u (in tau_max), ground force f
+        (in m g), speeds, powers, joint ranges, heights."""
+        opti, b = self.opti, self.bounds
+        keep, tau_max, speed_max, power_max = b.keep, b.tau_max, b.speed_max, b.power_max
+        opti.subject_to(opti.bounded(-keep, u, keep))
+        rate = joint_rates(v)
+        for j in range(3):
+            opti.subject_to(opti.bounded(-speed_max[j], rate[j], speed_max[j]))
+            opti.subject_to(opti.bounded(-power_max[j], u[j] * tau_max[j] * rate[j], power_max[j]))
+        knee, hip = flexion(s)
+        opti.subject_to(opti.bounded(b.knee_range[0], knee, b.knee_range[1]))
+        opti.subject_to(opti.bounded(b.hip_range[0], hip, b.hip_range[1]))
+        for i, y in enumerate(point_heights(s, self.params, self.ca.sin)):
+            opti.subject_to(y >= (0.0 if i < 3 else self.problem.margins.length))  # the foot's points reach the ground
+        if support:
+            opti.subject_to(f[1] >= 0)
+            opti.subject_to(opti.bounded(-keep * b.mu * f[1], f[0], keep * b.mu * f[1]))
+            opti.subject_to(opti.bounded(-b.half_foot * f[1], f[2], b.half_foot * f[1]))
+            opti.subject_to(f[1] <= keep * b.max_grf)
+
+    def path(self, support, s, v, a, u, f):
+        """The dynamics and every path constraint at one collocation point (a node or a midpoint)."""
+        self.opti.subject_to(self.residual(s, v, a, u, f) == 0)
+        self.limits_at(support, s, v, u, f)
+        # the foot: its accelerations zero where it is fixed (support), its angle's in flight (flat, eq. 3:
+        # with phi0 = phi0' = 0 at takeoff and phi0'' = 0 at every node and midpoint, the quadratic
+        # acceleration keeps phi0 = 0 throughout; the ankle torque is then what the foot's equation needs);
+        # its positions and rates follow from the phase's first node by the collocation (set once only:
+        # equalities at every node would be redundant, and IPOPT counts degrees of freedom)
+        if not support:  # (in support the foot's coordinates are constants)
+            self.opti.subject_to(a[2] == 0)
+
+    def check_point(self, support, s, v, a):
+        """The limits at a point between the collocation points, on the inverse dynamics of the
+        interpolated motion (what :func:`biped.analysis.checks.check_jump` sees when resampled); in
+        flight the ground force that motion would need (zero where it obeys the flight's equations)
+        within ``flight_force`` m g (and the foot's moment within ``flight_force`` m g m)."""
+        u, f = self.inverse(s, v, a)
+        self.limits_at(support, s, v, u, f)
+        if not support:
+            self.opti.subject_to(self.opti.bounded(-self.problem.flight_force, f, self.problem.flight_force))
+
+    # -- one phase --------------------------------------------------------------------------------------
+    def _variables(self, name: str, n: int) -> PhaseVariables:
+        """Phase ``name``'s variables, n intervals (the foot's coordinates constants in support: the
+        origin in the stance, x_L on the ground in the landing)."""
+        ca, opti = self.ca, self.opti
+        support = name != "flight"
+        U, Um = opti.variable(3, n + 1), opti.variable(3, n)
+        if support:
+            foot = ca.vertcat(0, 0, 0) if name == "stance" else ca.vertcat(self.travel, 0, 0)
+            Sj, Vj, Aj, Amj = (opti.variable(3, n + 1), opti.variable(3, n + 1), opti.variable(3, n + 1),
+                               opti.variable(3, n))
+            S = ca.vertcat(ca.repmat(foot, 1, n + 1), Sj)
+            V, A = ca.vertcat(ca.MX.zeros(3, n + 1), Vj), ca.vertcat(ca.MX.zeros(3, n + 1), Aj)
+            Am = ca.vertcat(ca.MX.zeros(3, n), Amj)
+            free = slice(3, 6)
+        else:
+            Sj, Vj, Aj, Amj = S, V, A, Am = (opti.variable(6, n + 1), opti.variable(6, n + 1),
+                                              opti.variable(6, n + 1), opti.variable(6, n))
+            free = slice(0, 6)
+        F = opti.variable(3, n + 1) if support else ca.DM.zeros(3, n + 1)
+        Fm = opti.variable(3, n) if support else ca.DM.zeros(3, n)
+        return PhaseVariables(S=S, V=V, A=A, Am=Am, U=U, Um=Um, F=F, Fm=Fm, Sj=Sj, Vj=Vj, Aj=Aj, Amj=Amj, free=free)
+
+    def _add_phase(self, p: int) -> None:
+        """Phase ``p``: its variables, duration bounds, junction with the phase before (state and torques
+        continuous), its intervals, its nodes' path constraints and its end conditions."""
+        name, n = PHASES[p], self.problem.nodes[p]
+        support = name != "flight"
+        x = self._variables(name, n)
+        lo, hi = self.problem.durations[p]
+        self.opti.subject_to(self.opti.bounded(lo, self.T[p], hi))
+        if self.phases:  # the junction: state and torques continuous
+            before, free = self.phases[-1], x.free
+            # (the landing's foot is the flight's end by the touchdown conditions)
+            self.opti.subject_to(x.S[free, 0] == before.S[free, -1])
+            self.opti.subject_to(x.V[free, 0] == before.V[free, -1])
+            self.opti.subject_to(x.U[:, 0] == before.U[:, -1])
+        self._intervals(p, name, x)
+        for k in range(n + 1):
+            self.path(support, x.S[:, k], x.V[:, k], x.A[:, k], x.U[:, k], x.F[:, k])
+        self._phase_ends(name, n, x)
+        self.phases.append(x)
+
+    def _intervals(self, p: int, name: str, x: PhaseVariables) -> None:
+        """Each interval of phase ``p``: the collocation of its end, the path constraints at its midpoint,
+        the linear torque, the check points between, and its share of the effort (Simpson's rule)."""
+        opti, problem, ca = self.opti, self.problem, self.ca
+        support = name != "flight"
+        S, V, A, Am, U, Um = x.S, x.V, x.A, x.Am, x.U, x.Um
+        widths, _ = mesh(problem, p)
+        n = problem.nodes[p]
+        for k in range(n):
+            h = self.T[p] * float(widths[k])
+            a0, am, a1 = A[:, k], Am[:, k], A[:, k + 1]
+            rows = slice(3, 6) if support else slice(0, 6)  # in support the foot is a constant, not a variable
+            opti.subject_to(V[rows, k + 1] == V[rows, k] + h * velocity_weights(1.0, a0, am, a1)[rows])
+            opti.subject_to(S[rows, k + 1] == S[rows, k] + h * V[rows, k]
+                            + h ** 2 * position_weights(1.0, a0, am, a1)[rows])
+            s_mid = S[:, k] + h / 2 * V[:, k] + h ** 2 * position_weights(0.5, a0, am, a1)
+            v_mid = V[:, k] + h * velocity_weights(0.5, a0, am, a1)
+            self.path(support, s_mid, v_mid, am, Um[:, k], x.Fm[:, k])
+            if problem.linear_torque:  # no node-midpoint chatter (docs/optimal.md)
+                opti.subject_to(Um[:, k] == (U[:, k] + U[:, k + 1]) / 2)
+            extra = problem.support_points if support else problem.check_points
+            if name == "stance" and k == n - 1:
+                extra = extra + problem.contact_points
+            if name == "landing" and k == 0:
+                extra = extra + tuple(1 - c for c in problem.contact_points)
+            for c in extra:  # a fraction of the interval
+                self.check_point(support, S[:, k] + c * h * V[:, k] + h ** 2 * position_weights(c, a0, am, a1),
+                                 V[:, k] + h * velocity_weights(c, a0, am, a1), quadratic(c, a0, am, a1))
+            self.effort = self.effort + h / 6 * (ca.sumsqr(U[:, k]) + 4 * ca.sumsqr(Um[:, k]) + ca.sumsqr(U[:, k + 1]))
+
+    def _phase_ends(self, name: str, n: int, x: PhaseVariables) -> None:
+        """The conditions at a phase's ends: the stance from rest and unloading at takeoff, the touchdown
+        flat and at rest at x_L, the foot's load in support, the landing to rest."""
+        opti, problem, half_foot = self.opti, self.problem, self.bounds.half_foot
+        S, V, A, F, Fm = x.S, x.V, x.A, x.F, x.Fm
+        if name == "stance":
+            opti.subject_to(V[3:, 0] == 0)  # from rest (the foot flat at the origin: constants)
+            cx = com_x(S[:, 0], self.params, self.ca.cos)
+            stand = half_foot if problem.rest_offset is None else problem.rest_offset
+            opti.subject_to(opti.bounded(-stand, cx, stand))  # it stands there
+            if problem.rest_offset is not None:  # static: the force is the weight, no step when it starts
+                opti.subject_to(A[3:, 0] == 0)
+            opti.subject_to(1e3 * F[:, n] == 0)  # the foot unloads at takeoff (scaled: held to 1e-3 of the tolerance)
+        if name == "flight":
+            # the foot leaves and reaches the ground at rest: y0 ~ y0'' (t - t_c)^2 / 2 there, so y0'' >= 0
+            # keeps it above the ground between the points
+            opti.subject_to(A[1, 0] >= 0)
+            opti.subject_to(A[1, n] >= 0)
+            opti.subject_to(1e3 * S[1, n] == 0)  # scaled: the checks allow 1e-9 m below the ground
+            opti.subject_to(S[2, n] == 0)  # (phi0'' = 0 keeps phi0 = 0 only to the tolerance)
+            opti.subject_to(V[2, n] == 0)  # touchdown: flat (phi0 = 0 throughout) on the ground, at rest
+            opti.subject_to(1e3 * V[:2, n] == 0)
+            opti.subject_to(S[0, n] == self.travel)
+        load = problem.margins.support
+        if name != "flight" and load > 0:  # the foot loaded, but where it unloads and loads
+            first, last = (0, n - 1) if name == "stance" else (1, n)
+            opti.subject_to(F[1, first:last + 1] >= load)
+            if last - 1 >= first:
+                opti.subject_to(Fm[1, first:last] >= load)
+        if name == "landing":
+            opti.subject_to(V[3:, n] == 0)  # at rest, static (the foot is at rest throughout)
+            opti.subject_to(A[3:, n] == 0)
+            if problem.rest_offset is not None:  # standing at the end: the CoM near the foot centre
+                cx = com_x(S[:, n], self.params, self.ca.cos) - self.travel
+                opti.subject_to(opti.bounded(-problem.rest_offset, cx, problem.rest_offset))
+
+    # -- the initial point -------------------------------------------------------------------------------
+    def start(self, guess: Guess) -> None:
+        """The initial point from ``guess``: each phase's duration (within its bounds) and its values at
+        the nodes and midpoints (torques clipped to their limits, R_y to >= 0), the travel the guess's."""
+        opti, b = self.opti, self.bounds
+        for p, x in enumerate(self.phases):
+            code, free = PHASE_CODES[p], x.free
+            widths, edges = mesh(self.problem, p)
+            lo, hi = self.problem.durations[p]
+            g = guess.at(code, edges)
+            gm = guess.at(code, edges[:-1] + widths / 2)
+            opti.set_initial(self.T[p], float(np.clip(guess.durations()[p], lo, hi)))
+            opti.set_initial(x.Sj, g["s"][:, free].T)
+            opti.set_initial(x.Vj, g["s_d"][:, free].T)
+            opti.set_initial(x.Aj, g["s_dd"][:, free].T)
+            opti.set_initial(x.Amj, gm["s_dd"][:, free].T)
+            opti.set_initial(x.U, np.clip(g["torque"] / b.tau_max, -1, 1).T)
+            opti.set_initial(x.Um, np.clip(gm["torque"] / b.tau_max, -1, 1).T)
+            if code != FLIGHT:
+                for var, values in ((x.F, g["force"]), (x.Fm, gm["force"])):
+                    f0 = values / b.weight
+                    f0[:, 1] = np.maximum(f0[:, 1], 0.0)
+                    opti.set_initial(var, f0.T)
+        opti.set_initial(self.travel, float(guess.s[np.flatnonzero(guess.phase == FLIGHT)[-1], 0]))
+
+    def start_at(self, solution: Solution) -> None:
+        """The program's point set to ``solution`` (a solution of this problem's mesh): to evaluate its
+        constraints there (:func:`constraint_violation`)."""
+        opti, b = self.opti, self.bounds
+        for p, x in enumerate(self.phases):
+            idx, free = phase_nodes(solution, PHASE_CODES[p]), x.free
+            opti.set_initial(self.T[p], float(solution.durations[p]))
+            for var, values in ((x.Sj, solution.s), (x.Vj, solution.s_d), (x.Aj, solution.s_dd)):
+                opti.set_initial(var, values[idx][:, free].T)
+            opti.set_initial(x.Amj, solution.s_dd_mid[idx[:-1]][:, free].T)
+            opti.set_initial(x.U, (solution.torque[idx] / b.tau_max).T)
+            opti.set_initial(x.Um, (solution.torque_mid[idx[:-1]] / b.tau_max).T)
+            if PHASE_CODES[p] != FLIGHT:
+                opti.set_initial(x.F, (solution.force[idx] / b.weight).T)
+                opti.set_initial(x.Fm, (solution.force_mid[idx[:-1]] / b.weight).T)
+        opti.set_initial(self.travel, float(solution.travel))
+
+
+def constraint_violation(params: Parameters, problem: Problem, solution: Solution) -> float:
+    """The largest violation of ``problem``'s constraints at ``solution`` (in each constraint's own units,
+    as IPOPT's unscaled ``inf_pr`` measures it; 0 where all hold): the program is built again and
+    evaluated at the solution's values, so a stored solution can be judged without its solver."""
+    if [len(phase_nodes(solution, c)) - 1 for c in PHASE_CODES] != list(problem.nodes):
+        raise ValueError(f"solution: its nodes per phase are not the problem's {problem.nodes!r}")
+    nlp = Transcription(params, problem)
+    nlp.start_at(solution)
+    opti = nlp.opti
+    g = np.ravel(opti.value(opti.g, opti.initial()))
+    low, high = np.ravel(opti.value(opti.lbg)), np.ravel(opti.value(opti.ubg))
+    return float(max(0.0, np.max(low - g), np.max(g - high)))
