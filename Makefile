@@ -1,11 +1,12 @@
-# Two commands matter: `make test` and `make reports`. Each makes the virtual environment first.
+# Two commands matter: `make test` (the fast tier; `make test-all`: every test) and `make reports`. Each makes the
+# virtual environment first.
 SHELL := /bin/bash
 PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: test reports bench clean distclean venv generate schematic lab
+.PHONY: test test-all reports bench clean distclean venv generate schematic lab
 
 venv: $(STAMP)
 
@@ -18,7 +19,12 @@ $(STAMP): environment.txt
 	$(PY) -c "import site, pathlib; pathlib.Path(site.getsitepackages()[0], 'biped-checkout.pth').write_text('$(CURDIR)\n')"
 	touch $@
 
+# The tests in two tiers (tests/tiers.py): `make test` the fast one, the unit and property tests and one small notebook
+# run; `make test-all` every test, with the smoke build of every notebook run spread across the cores (CI runs it).
 test: $(STAMP)
+	$(PY) -m pytest -m "not slow"
+
+test-all: $(STAMP)
 	$(PY) -m pytest
 
 # Regenerate biped/model/generated/ from the SymPy derivation (tests check it is up to date).

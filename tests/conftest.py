@@ -31,10 +31,13 @@ def case(request):
 
 
 # -- notebooks run headless, once per test session, with smoke parameters ----------------------------
+import os  # noqa: E402
 import subprocess  # noqa: E402
 import sys  # noqa: E402
+from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait  # noqa: E402
 from pathlib import Path  # noqa: E402
 
+import tiers  # noqa: E402
 import yaml  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -51,10 +54,45 @@ def run_notebook(notebook: Path, parameters: dict, reports: Path, run: str):
                            str(reports)], capture_output=True, text=True, timeout=600)
 
 
+def smoke_parameters(run_file: Path, reports: Path) -> dict:
+    """The run file's parameters with ``smoke: true`` (notebook 9: notebook 8's records of this build, not the
+    checkout's reports/)."""
+    parameters = {**(yaml.safe_load(run_file.read_text()) or {}), "smoke": True}
+    if run_file.parent.name == "09_optimal_jump":
+        parameters["safe_runs"] = str(reports / "runs")
+    return parameters
+
+
+def run_all(run_files: list[Path], reports: Path, workers: int) -> dict[Path, subprocess.CompletedProcess]:
+    """Every run of ``run_files`` with smoke parameters into ``reports``, ``workers`` at a time (threads, each
+    waiting on its notebook's process), started in the order of :func:`tiers.smoke_order`; a run of a
+    notebook in :data:`tiers.AFTER` starts once every run of the notebooks it reads has ended. After a run
+    fails no other starts. Returns each started run's process by its run file."""
+    pending, running, done = tiers.smoke_order(run_files), {}, {}
+    with ThreadPoolExecutor(workers) as pool:
+        while pending or running:
+            waiting = {f.parent.name for f in pending} | {f.parent.name for f in running.values()}
+            failed = any(r.returncode for r in done.values())
+            while pending and len(running) < workers and not failed:
+                ready = next((f for f in pending if not set(tiers.AFTER.get(f.parent.name, ())) & waiting), None)
+                if ready is None:
+                    break
+                pending.remove(ready)
+                notebook = ROOT / "notebooks" / f"{ready.parent.name}.ipynb"
+                running[pool.submit(run_notebook, notebook, smoke_parameters(ready, reports), reports,
+                                    ready.stem)] = ready
+            if not running:
+                break
+            finished, _ = wait(running, return_when=FIRST_COMPLETED)
+            for future in finished:
+                done[running.pop(future)] = future.result()
+    return done
+
+
 @pytest.fixture(scope="session")
 def smoke_reports(tmp_path_factory):
-    """A reports/ folder made by every notebook run with ``smoke: true``, results.json and the book (with the
-    MathJax copy), as `make reports` makes them."""
+    """A reports/ folder made by every notebook run with ``smoke: true`` (across the machine's cores), results.json
+    and the book (with the MathJax copy), as `make reports` makes them."""
     from biped.reports.index import build
 
     sys.path.insert(0, str(ROOT / "tools"))
@@ -62,17 +100,20 @@ def smoke_reports(tmp_path_factory):
     from copy_mathjax import copy
 
     reports = tmp_path_factory.mktemp("smoke") / "reports"
-    for run_file in RUN_FILES:
-        parameters = {**(yaml.safe_load(run_file.read_text()) or {}), "smoke": True}
-        if run_file.parent.name == "09_optimal_jump":  # notebook 8's records of this build, not the checkout's reports/
-            parameters["safe_runs"] = str(reports / "runs")
-        notebook = ROOT / "notebooks" / f"{run_file.parent.name}.ipynb"
-        result = run_notebook(notebook, parameters, reports, run_file.stem)
-        assert result.returncode == 0, f"{notebook.name} ({run_file.stem}) failed:\n{result.stderr[-3000:]}"
+    results = run_all(RUN_FILES, reports, os.cpu_count() or 1)
+    for run_file, result in results.items():
+        assert result.returncode == 0, \
+            f"{run_file.parent.name}.ipynb ({run_file.stem}) failed:\n{result.stderr[-3000:]}"
+    assert len(results) == len(RUN_FILES)
     copy(reports / "mathjax")
     build(reports)
     book.build(reports)
     return reports
+
+
+# -- the tiers: `make test` runs the tests not marked slow (-m "not slow"), `make test-all` every test ------
+def pytest_collection_modifyitems(config, items):
+    tiers.mark(items)
 
 
 # -- a test leaves nothing in the tree ---------------------------------------------------------------

@@ -6,7 +6,7 @@ import nbformat
 import numpy as np
 import pytest
 
-from conftest import ROOT, RUN_FILES, run_notebook
+from conftest import ROOT, RUN_FILES, run_notebook, smoke_parameters
 
 NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb"))
 
@@ -40,6 +40,19 @@ def test_run_files_name_only_parameters_of_their_notebook(run_file):
     import ast
     names = {s.targets[0].id for s in ast.parse(cell.source).body}
     assert set(yaml.safe_load(run_file.read_text()) or {}) <= names
+
+
+def test_one_notebook_run_headless(tmp_path):
+    """The fast tier's one notebook run (tests/tiers.py): the support phase's run of configuration 1, smoke
+    parameters, into a reports folder of its own."""
+    run_file = ROOT / "notebooks" / "runs" / "02_support_phase" / "support_config1.yaml"
+    reports = tmp_path / "reports"
+    result = run_notebook(ROOT / "notebooks" / "02_support_phase.ipynb", smoke_parameters(run_file, reports),
+                          reports, run_file.stem)
+    assert result.returncode == 0, result.stderr[-3000:]
+    assert (reports / "notebooks" / "support_config1.ipynb").exists()
+    for stem in ("fig2_com_support_config1", "fig3_support_support_config1"):
+        assert (reports / "figures" / f"{stem}.png").stat().st_size > 1000
 
 
 def test_derivation_notebook_ran_and_drew_the_jacobian(smoke_reports):
