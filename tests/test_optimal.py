@@ -1,14 +1,20 @@
-"""The optimal jump's collocation (biped.analysis.optimal, issue 18): its equations of motion are the
+"""The optimal jump's collocation (biped.analysis.collocation, issue 18): its equations of motion are the
 derivation's, its interpolation is exact where it should be and converges at its order, a failed solve
 is flagged, and bad input is refused by name."""
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
 import sympy as sp
 
-from biped.analysis import optimal as op
+from biped.analysis.collocation import dynamics, interpolation
+from biped.analysis.collocation.guess import Guess
+from biped.analysis.collocation.problem import H1, ROBUST, Margins, Problem
+from biped.analysis.collocation.reading import active_constraints, interval_state
+from biped.analysis.collocation.solution import ARRAYS, NotConvergedError, Solution, require_converged
+from biped.analysis.collocation.solve import solve
 from biped.analysis.checks import CheckLimits
 from biped.engine.rk4 import integrate
 from biped.model import equations as eq
@@ -36,14 +42,14 @@ def test_collocation_dynamics_are_lagrange_equations(lagrange_numeric):
     """M s_dd - b, as the collocation evaluates it on CasADi's symbols and as NumPy does, equals the
     left side of SymPy's Lagrange equations at random states (one definition of the dynamics)."""
     sx, vx, ax = (casadi.SX.sym(n, 6) for n in "sva")
-    out = op._lagrange_with(casadi.sin, casadi.cos)([sx[i] for i in range(6)], [vx[i] for i in range(6)],
+    out = dynamics.lagrange_with(casadi.sin, casadi.cos)([sx[i] for i in range(6)], [vx[i] for i in range(6)],
                                                     PARAMS.model_constants)
     M = casadi.reshape(casadi.vertcat(*out[:36]), 6, 6).T
     f = casadi.Function("f", [sx, vx, ax], [M @ ax - casadi.vertcat(*out[36:])])
     for s, v, a in zip(*random_states(20, 1)):
         expected = np.ravel(lagrange_numeric(s, v, a))
         assert np.allclose(f(s, v, a).full().ravel(), expected, rtol=1e-10, atol=1e-9)
-        M_np, b_np = op.mass_matrix_and_bias(s, v, PARAMS)
+        M_np, b_np = dynamics.mass_matrix_and_bias(s, v, PARAMS)
         assert np.allclose(M_np @ a - b_np, expected, rtol=1e-10, atol=1e-9)
         assert np.allclose(M_np, M_np.T) and np.all(np.linalg.eigvalsh(M_np) > 0)  # a mass matrix
 
@@ -55,7 +61,7 @@ def test_support_dynamics_obey_newton():
 
     for s, v, _ in zip(*random_states(10, 2)):
         s[:3], v[:3] = 0.0, 0.0
-        a, force = op.accelerations(s, v, [5.0, -30.0, 20.0], PARAMS, support=True)
+        a, force = dynamics.accelerations(s, v, [5.0, -30.0, 20.0], PARAMS, support=True)
         assert np.all(a[:3] == 0.0)
         qdd = body_accelerations(s[3:], v[3:], a[3:], a[:2], PARAMS)
         a_cm = centre_of_mass(qdd, PARAMS)[0]
@@ -72,9 +78,9 @@ def test_interpolation_is_exact_for_quadratic_acceleration():
     for x in (0.5, 1.0, 0.3):
         v = c[0] * x + c[1] * x ** 2 / 2 + c[2] * x ** 3 / 3
         s = c[0] * x ** 2 / 2 + c[1] * x ** 3 / 6 + c[2] * x ** 4 / 12
-        assert math.isclose(op._velocity_weights(x, a(0), a(0.5), a(1)), v, rel_tol=1e-12, abs_tol=1e-14)
-        assert math.isclose(op._position_weights(x, a(0), a(0.5), a(1)), s, rel_tol=1e-12, abs_tol=1e-14)
-    assert math.isclose(op._position_weights(1.0, 1.0, 0.0, 0.0), 1 / 6)
+        assert math.isclose(interpolation.velocity_weights(x, a(0), a(0.5), a(1)), v, rel_tol=1e-12, abs_tol=1e-14)
+        assert math.isclose(interpolation.position_weights(x, a(0), a(0.5), a(1)), s, rel_tol=1e-12, abs_tol=1e-14)
+    assert math.isclose(interpolation.position_weights(1.0, 1.0, 0.0, 0.0), 1 / 6)
 
 
 def _flight_reference(n):
@@ -84,7 +90,7 @@ def _flight_reference(n):
     torque = lambda t: np.array([0.0, 40 * math.sin(9 * t), -30 * math.cos(7 * t)])  # noqa: E731
 
     def f(t, x):
-        a, _ = op.accelerations(x[:6], x[6:], torque(t), PARAMS, support=False)
+        a, _ = dynamics.accelerations(x[:6], x[6:], torque(t), PARAMS, support=False)
         return np.concatenate([x[6:], a])
 
     times = np.linspace(0, T, 2 * n * 30 + 1)
@@ -104,7 +110,7 @@ def test_interval_prediction_converges_at_fourth_order(n):
         T, t, nodes, mids, acc, torque = _flight_reference(m)
         worst = 0.0
         for k in range(m):
-            sol = op.Solution(durations=(T, T, T), t=t[k:k + 2], phase=np.array([1, 1], np.int8),
+            sol = Solution(durations=(T, T, T), t=t[k:k + 2], phase=np.array([1, 1], np.int8),
                               s=nodes[k:k + 2, :6], s_d=nodes[k:k + 2, 6:],
                               s_dd=np.array([acc(t[k], nodes[k]), acc(t[k + 1], nodes[k + 1])]),
                               s_dd_mid=np.array([acc(t[k] + (t[1] - t[0]) / 2, mids[k]), np.zeros(6)]),
@@ -112,7 +118,7 @@ def test_interval_prediction_converges_at_fourth_order(n):
                               torque_mid=np.array([torque(t[k] + (t[1] - t[0]) / 2), np.zeros(3)]),
                               force=np.zeros((2, 3)), force_mid=np.zeros((2, 3)), travel=0.0, effort=0.0,
                               solver={"converged": True})
-            s, v, _, _ = op._interval_state(sol, 0, [t[k + 1] - t[k]])
+            s, v, _, _ = interval_state(sol, 0, [t[k + 1] - t[k]])
             worst = max(worst, float(np.max(np.abs(s[0] - nodes[k + 1, :6]))))
         errors.append(worst)
     assert errors[1] < errors[0] / 8, errors
@@ -120,34 +126,34 @@ def test_interval_prediction_converges_at_fourth_order(n):
 
 def test_bad_input_names_the_parameter():
     with pytest.raises(ValueError, match="objective"):
-        op.Problem(objective="height")
+        Problem(objective="height")
     with pytest.raises(ValueError, match="travel"):
-        op.Problem(objective="effort")
+        Problem(objective="effort")
     with pytest.raises(ValueError, match="nodes"):
-        op.Problem(nodes=(1, 5, 5))
+        Problem(nodes=(1, 5, 5))
     with pytest.raises(ValueError, match="durations"):
-        op.Problem(durations=((0.2, 0.1), (0.1, 1), (0.1, 1)))
+        Problem(durations=((0.2, 0.1), (0.1, 1), (0.1, 1)))
     with pytest.raises(TypeError, match="limits"):
-        op.Problem(limits={"mu": 1.0})
+        Problem(limits={"mu": 1.0})
     with pytest.raises(ValueError, match="fraction"):
-        op.Margins(fraction=-0.1)
+        Margins(fraction=-0.1)
     with pytest.raises(ValueError, match="grading"):
-        op.Problem(grading=(1.0, 0.0, 1.0))
+        Problem(grading=(1.0, 0.0, 1.0))
     with pytest.raises(ValueError, match="check_points"):
-        op.Problem(check_points=(0.5,))
+        Problem(check_points=(0.5,))
     for bad in (-0.01, math.nan):
         with pytest.raises(ValueError, match="rest_offset"):
-            op.Problem(rest_offset=bad)
+            Problem(rest_offset=bad)
     with pytest.raises(ValueError, match="friction"):
-        op.Margins(friction=0.0)
+        Margins(friction=0.0)
     with pytest.raises(ValueError, match="support"):
-        op.Margins(support=-0.1)
+        Margins(support=-0.1)
     # refused before anything is built: friction above the checks' mu is no margin, and a rest the ZMP
     # margin does not allow
     with pytest.raises(ValueError, match="friction: 1.5 is above the checks' mu"):
-        op.solve(PARAMS, op.Problem(margins=op.Margins(friction=1.5)), _rest_guess())
+        solve(PARAMS, Problem(margins=Margins(friction=1.5)), _rest_guess())
     with pytest.raises(ValueError, match="rest_offset: 0.07 m is not inside the foot's 0.05 m"):
-        op.solve(PARAMS, op.Problem(margins=op.ROBUST, rest_offset=0.07), _rest_guess())
+        solve(PARAMS, Problem(margins=ROBUST, rest_offset=0.07), _rest_guess())
 
 
 def test_h1_limits_are_the_h1_preset():
@@ -155,16 +161,20 @@ def test_h1_limits_are_the_h1_preset():
     the preset's max_grf over grf_window (no second copy)."""
     from biped.analysis.limits import preset
 
-    lim = op.H1
-    assert lim == preset("h1") and op.Problem().limits == lim
+    lim = H1
+    assert lim == preset("h1") and Problem().limits == lim
     assert (lim.knee_min, lim.knee_max, lim.hip_max) == (0.0, 2.05, 2.5)
     assert lim.hip_min == CheckLimits().hip_min and lim.knee_torque == 600.0 and lim.hip_power == 2300.0
     assert (lim.max_grf, lim.grf_window) == (3.5, 0.005)
-    assert not hasattr(op, "JumpLimits")
+    from biped.analysis import collocation
+
+    modules = [__import__(f"biped.analysis.collocation.{m.stem}", fromlist=["_"])
+               for m in sorted(Path(collocation.__file__).parent.glob("*.py")) if m.stem != "__init__"]
+    assert modules and not any(hasattr(m, "JumpLimits") for m in modules)
 
 
 def test_mesh_widths_are_graded_and_sum_to_one():
-    problem = op.Problem(nodes=(10, 5, 8), grading=(0.25, 1.0, 4.0))
+    problem = Problem(nodes=(10, 5, 8), grading=(0.25, 1.0, 4.0))
     w = [problem.widths(p) for p in range(3)]
     assert all(abs(x.sum() - 1.0) < 1e-12 and np.all(x > 0) for x in w)
     assert w[0][-1] / w[0][0] == pytest.approx(0.25) and np.allclose(w[1], 0.2)
@@ -177,11 +187,11 @@ def test_flat_foot_flight_holds_the_foot_and_obeys_lagrange():
     for s, v, _ in zip(*random_states(10, 4)):
         v[2] = 0.0
         torque = np.array([3.0, -40.0, 25.0])
-        a, tau1 = op.flat_foot_flight(s, v, torque, PARAMS)
+        a, tau1 = dynamics.flat_foot_flight(s, v, torque, PARAMS)
         assert a[2] == 0.0
-        free, _ = op.accelerations(s, v, [tau1, torque[1], torque[2]], PARAMS, support=False, foot_flat=False)
+        free, _ = dynamics.accelerations(s, v, [tau1, torque[1], torque[2]], PARAMS, support=False, foot_flat=False)
         assert np.allclose(free, a, atol=1e-9)
-        other, _ = op.accelerations(s, v, torque, PARAMS, support=False, foot_flat=False)
+        other, _ = dynamics.accelerations(s, v, torque, PARAMS, support=False, foot_flat=False)
         assert not np.allclose(other, a)  # the given ankle torque is not the one that holds the foot
 
 
@@ -192,17 +202,17 @@ def _rest_guess():
     phase = np.repeat(np.array([0, 1, 2], np.int8), [10, 10, 11])
     weight = PARAMS.total_mass * PARAMS.g
     force = np.where(phase[:, None] == 1, 0.0, [0.0, weight, 0.0])
-    return op.Guess(t=t, s=np.repeat(s0[None], 31, 0), s_d=np.zeros((31, 6)), s_dd=np.zeros((31, 6)),
+    return Guess(t=t, s=np.repeat(s0[None], 31, 0), s_d=np.zeros((31, 6)), s_dd=np.zeros((31, 6)),
                     torque=np.zeros((31, 3)), force=force, phase=phase)
 
 
 def test_a_solve_that_does_not_converge_is_flagged():
-    problem = op.Problem(objective="effort", travel=0.3, nodes=(3, 3, 3), max_iter=2)
-    solution = op.solve(PARAMS, problem, _rest_guess())
+    problem = Problem(objective="effort", travel=0.3, nodes=(3, 3, 3), max_iter=2)
+    solution = solve(PARAMS, problem, _rest_guess())
     assert solution.converged is False and solution.solver["iterations"] <= 2
-    with pytest.raises(op.NotConvergedError, match="did not converge"):
-        op.require_converged(solution)
-    for name in op.ARRAYS:
+    with pytest.raises(NotConvergedError, match="did not converge"):
+        require_converged(solution)
+    for name in ARRAYS:
         assert np.all(np.isfinite(getattr(solution, name)))
 
 
@@ -270,7 +280,126 @@ def test_active_constraints_name_what_is_at_its_bound():
     torque[1, 1] = 0.98 * 600.0
     force = np.where(phase[:, None] == 1, 0.0, [0.0, weight, 0.0])
     z = np.zeros((9, 6))
-    sol = op.Solution(durations=(0.3, 0.3, 0.5), t=t, phase=phase, s=s, s_d=z, s_dd=z, s_dd_mid=z, torque=torque,
+    sol = Solution(durations=(0.3, 0.3, 0.5), t=t, phase=phase, s=s, s_d=z, s_dd=z, s_dd_mid=z, torque=torque,
                       torque_mid=np.zeros((9, 3)), force=force, force_mid=force.copy(), travel=0.0, effort=0.0,
                       solver={"converged": True})
-    assert op.active_constraints(sol, PARAMS) == {"knee torque": "stance"}
+    assert active_constraints(sol, PARAMS) == {"knee torque": "stance"}
+
+
+# -- the collocation in parts (issue 25) ----------------------------------------------------------------
+def test_the_collocation_is_in_short_parts():
+    """No module of biped/analysis/collocation/ over 500 lines, no function over 60 (issue 25: the solve was
+    one function of 238 lines that built the program, picked the start, called IPOPT and read the answer)."""
+    import ast
+
+    from biped.analysis import collocation
+
+    folder = Path(collocation.__file__).parent
+    for path in sorted(folder.glob("*.py")):
+        text = path.read_text()
+        assert len(text.splitlines()) <= 500, path.name
+        for node in ast.walk(ast.parse(text)):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                assert node.end_lineno - node.lineno + 1 <= 60, f"{path.name}: {node.name}"
+
+
+def test_the_start_and_the_reading_are_inverses():
+    """A program's initial point read back as a Solution (read_solution) and set again in a new program of
+    the same problem (Transcription.start_at) gives the same point, to the rounding of the torques' and
+    forces' scaling; so the reading and the constraint evaluation address the same variables."""
+    from biped.analysis.collocation.solve import read_solution
+    from biped.analysis.collocation.transcription import Transcription
+
+    problem = Problem(objective="effort", travel=0.3, nodes=(2, 3, 2), support_points=(0.25,), contact_points=(0.9,))
+    first = Transcription(PARAMS, problem)
+    first.start(_rest_guess())
+    at_start = lambda e: first.opti.value(e, first.opti.initial())  # noqa: E731
+    solution = read_solution(first, at_start, False, 0.0, {"return_status": "start", "iter_count": 0})
+    assert [int(np.sum(solution.phase == c)) for c in (0, 1, 2)] == [3, 4, 3]
+    second = Transcription(PARAMS, problem)
+    second.start_at(solution)
+    x1, x2 = (np.ravel(n.opti.value(n.opti.x, n.opti.initial())) for n in (first, second))
+    assert x1.shape == x2.shape and np.allclose(x1, x2, rtol=1e-14, atol=1e-12)
+
+
+def test_the_constraint_violation_of_a_stopped_solve_is_large_and_refuses_another_mesh():
+    from biped.analysis.collocation.transcription import constraint_violation
+
+    problem = Problem(objective="effort", travel=0.3, nodes=(2, 2, 2), support_points=(0.25,),
+                      contact_points=(0.9,), max_iter=3)
+    solution = solve(PARAMS, problem, _rest_guess())
+    assert not solution.converged
+    assert 1e-6 < constraint_violation(PARAMS, problem, solution) < math.inf
+    with pytest.raises(ValueError, match="nodes per phase"):
+        constraint_violation(PARAMS, Problem(nodes=(3, 2, 2)), solution)
+
+
+def test_the_stages_and_the_options():
+    from biped.analysis.collocation.problem import WIDE
+    from biped.analysis.collocation.solve import ipopt_options, stage_plan
+
+    problem = Problem(nodes=(3, 3, 3), tol=1e-7, max_iter=50)
+    plan = stage_plan(problem)
+    assert [(p.objective, p.travel, p.limits) for p in plan] == [("effort", 0.5, WIDE), ("effort", 0.5, H1),
+                                                                ("travel", None, H1)]
+    assert plan[-1] is problem and all(p.nodes == (3, 3, 3) for p in plan)
+    assert len(stage_plan(problem, wide=False)) == 2 and stage_plan(problem, start_travel=None) == [problem]
+    options = ipopt_options(problem)
+    assert (options["ipopt.tol"], options["ipopt.max_iter"], options["ipopt.print_level"]) == (1e-7, 50, 0)
+    assert ipopt_options(problem, verbose=True)["ipopt.print_level"] == 5
+
+
+def _parameters_cell(notebook: str) -> dict:
+    """The literals of a notebook's ``parameters`` cell."""
+    import ast
+    import json
+
+    cells = json.loads((Path(__file__).resolve().parents[1] / "notebooks" / notebook).read_text())["cells"]
+    (cell,) = [c for c in cells if "parameters" in c.get("metadata", {}).get("tags", [])]
+    tree = ast.parse("".join(cell["source"]))
+    return {n.targets[0].id: ast.literal_eval(n.value) for n in tree.body if isinstance(n, ast.Assign)}
+
+
+def test_the_bound_starts_as_notebook_9_does():
+    """``python -m biped optimal``'s defaults (biped.analysis.collocation.bound) are notebook 9's parameters:
+    the safe jump it starts from, its plan, the robust design and its rest, the mesh."""
+    from biped.analysis.collocation import bound
+
+    cell = _parameters_cell("09_optimal_jump.ipynb")
+    assert bound.SAFE_JUMP == cell["safe_params"] and bound.SAFE_PLAN == cell["safe_plan"]
+    assert f"config{bound.CONFIG[-1]}" == cell["config"] and cell["robust"] is True
+    assert bound.ROBUST_REST == cell["rest_offset"] and Problem().nodes == tuple(cell["nodes"])
+    far, least = bound.problems(1.0)
+    assert (far.objective, least.objective, least.travel) == ("travel", "effort", 1.0)
+    assert far.margins == ROBUST and far.rest_offset == cell["rest_offset"]
+    plain = bound.problems(None, robust=False, nodes=(4, 4, 5))
+    assert len(plain) == 1 and plain[0].margins == Margins() and plain[0].rest_offset is None
+    assert plain[0].nodes == (4, 4, 5)
+
+
+def _solution(travel, converged=True):
+    z = np.zeros((9, 6))
+    return Solution(durations=(0.3, 0.3, 0.5), t=np.arange(9.0), phase=np.repeat(np.array([0, 1, 2], np.int8), 3),
+                    s=z, s_d=z, s_dd=z, s_dd_mid=z, torque=np.zeros((9, 3)), torque_mid=np.zeros((9, 3)),
+                    force=np.zeros((9, 3)), force_mid=np.zeros((9, 3)), travel=travel, effort=0.1,
+                    solver={"converged": converged, "status": "x", "iterations": 1, "objective": 0.0, "seconds": 0.0})
+
+
+def test_the_bound_solves_the_least_effort_from_the_farthest_jump(monkeypatch):
+    """As notebook 9: the least effort from the farthest jump's answer, one restart each; a distance beyond
+    a converged farthest jump is not solved."""
+    from biped.analysis.collocation import bound
+
+    calls = []
+
+    def fake(params, problem, guess, start_travel, restarts):
+        calls.append((problem.objective, guess.label, start_travel, restarts))
+        return _solution(1.2)
+
+    monkeypatch.setattr(bound, "solve_staged", fake)
+    monkeypatch.setattr(bound, "guess_from_solution", lambda s: Guess(*[None] * 7, label="from the farthest"))
+    start = Guess(*[None] * 7, label="safe")
+    assert len(bound.solve_bound(PARAMS, bound.problems(1.0), start)) == 2
+    assert calls == [("travel", "safe", None, 1), ("effort", "from the farthest", None, 1)]
+    calls.clear()
+    assert len(bound.solve_bound(PARAMS, bound.problems(1.5), start)) == 1 and len(calls) == 1

@@ -1,5 +1,5 @@
-"""Command line: ``python -m biped jump ...``, ``python -m biped sweep ...`` and ``python -m biped design ...``
-(``--help`` for each).
+"""Command line: ``python -m biped jump ...``, ``python -m biped sweep ...``, ``python -m biped design ...`` and
+``python -m biped optimal ...`` (``--help`` for each).
 
 The entry point: parses the command, runs it (:mod:`biped.cli.jump`, :mod:`biped.cli.sweep`) and
 turns what went wrong into an exit status and one line (:mod:`biped.cli.args`).
@@ -14,6 +14,7 @@ from ..analysis import sweep
 from ..errors import JumpError
 from . import design as design_command
 from . import jump as jump_command
+from . import optimal as optimal_command
 from . import sweep as sweep_command
 from .args import UsageError, WriteError
 
@@ -26,6 +27,9 @@ def build_parser() -> argparse.ArgumentParser:
                                                     description=sweep.__doc__.split("\n\n")[0]))
     design_command.add_arguments(commands.add_parser("design", help="search the safest jump of a given foot travel "
                                                      "(exit 3 when none is safe)"))
+    optimal_command.add_arguments(commands.add_parser("optimal", help="the optimal jump by direct collocation: the "
+                                                      "farthest, or the least effort for a distance (exit 3 when "
+                                                      "not solved)", description=optimal_command.DESCRIPTION))
     return parser
 
 
@@ -40,6 +44,12 @@ def main(argv=None) -> int:
                 return 130
         if args.command == "design":
             return design_command.run_design(args)
+        if args.command == "optimal":
+            try:
+                return optimal_command.run_optimal(args)
+            except KeyboardInterrupt:  # a solve of minutes: Ctrl-C ends it with one line, nothing written
+                print("python -m biped: interrupted", file=sys.stderr)
+                return 130
         if args.command == "sweep":
             return sweep_command.main(args)
     except UsageError as error:

@@ -357,9 +357,10 @@ class Transcription:
 
 
 def constraint_violation(params: Parameters, problem: Problem, solution: Solution) -> float:
-    """The largest violation of ``problem``'s constraints at ``solution`` (in each constraint's own units,
-    as IPOPT's unscaled ``inf_pr`` measures it; 0 where all hold): the program is built again and
-    evaluated at the solution's values, so a stored solution can be judged without its solver."""
+    """The largest violation of ``problem``'s constraints at ``solution``, in each constraint's own units
+    (0 where all hold): the program is built again and evaluated at the solution's values, so that a
+    stored solution can be judged without its solver. IPOPT relaxes the bounds by 1e-8 of their size
+    (its ``bound_relax_factor``), so a converged solve can show a little more than its 1e-8 tolerance."""
     if [len(phase_nodes(solution, c)) - 1 for c in PHASE_CODES] != list(problem.nodes):
         raise ValueError(f"solution: its nodes per phase are not the problem's {problem.nodes!r}")
     nlp = Transcription(params, problem)
