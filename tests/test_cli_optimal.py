@@ -1,0 +1,142 @@
+"""``python -m biped optimal`` (biped.cli.optimal): its help, its refusals (exit 2, one line, nothing written,
+no solve started), its summary and its .npz; and one real solve of a coarse mesh (slow tier)."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from biped.analysis.collocation import bound
+from biped.analysis.collocation.solution import ARRAYS, Solution
+from biped.cli import optimal as command
+from biped.cli.main import main
+
+casadi = pytest.importorskip("casadi")
+
+
+def test_help_names_every_option():
+    result = subprocess.run([sys.executable, "-m", "biped", "optimal", "--help"], capture_output=True, text=True,
+                            timeout=120)
+    assert result.returncode == 0
+    for option in ("--distance D", "--limits NAME", "--robust, --no-robust", "--nodes NS,NF,NL", "--out F.npz"):
+        assert option in result.stdout, option
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--distance", "-1"], "--distance: -1 must be a positive distance, m"),
+    (["--distance", "0"], "--distance: 0 must be a positive distance, m"),
+    (["--distance", "abc"], "--distance: 'abc' is not a number"),
+    (["--distance", "nan"], "--distance: nan must be a positive distance"),
+    (["--limits", "h2"], "--limits: unknown preset 'h2'; expected one of h1, geometric"),
+    (["--nodes", "4,4"], "--nodes: '4,4' must be three whole numbers"),
+    (["--nodes", "4,1,4"], "--nodes: 4,1,4: each must be from 2 to 100"),
+])
+def test_bad_values_exit_2_with_one_line_and_no_file(tmp_path, args, message):
+    out = tmp_path / "out.npz"
+    result = subprocess.run([sys.executable, "-m", "biped", "optimal", *args, "--out", str(out)],
+                            capture_output=True, text=True, timeout=120)
+    assert result.returncode == 2, result.stderr
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and message in lines[0], lines
+    assert list(tmp_path.iterdir()) == [] and result.stdout == ""
+
+
+@pytest.fixture
+def no_solve(monkeypatch):
+    """A solve that must not start (a refusal comes before it)."""
+    def refuse(*args, **kwargs):
+        raise AssertionError("the solve started")
+
+    monkeypatch.setattr(bound, "solve_bound", refuse)
+    monkeypatch.setattr(bound, "safe_guess", refuse)
+
+
+@pytest.mark.parametrize("out, message", [
+    ("missing/out.npz", "--out: the folder {tmp}/missing does not exist"),
+    ("out.txt", "--out: {tmp}/out.txt must be a file name ending in .npz"),
+    ("folder.npz", "--out: {tmp}/folder.npz: exists and is a folder"),
+])
+def test_an_out_that_cannot_be_written_is_refused_before_the_solve(tmp_path, capsys, no_solve, out, message):
+    (tmp_path / "folder.npz").mkdir()
+    assert main(["optimal", "--out", str(tmp_path / out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and message.format(tmp=tmp_path) in err[0], err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["folder.npz"]
+
+
+def _solution(travel, converged=True):
+    z = np.arange(54.0).reshape(9, 6)
+    return Solution(durations=(0.3, 0.3, 0.5), t=np.arange(9.0), phase=np.repeat(np.array([0, 1, 2], np.int8), 3),
+                    s=z, s_d=z + 1, s_dd=z + 2, s_dd_mid=z + 3, torque=z[:, :3], torque_mid=z[:, 3:],
+                    force=-z[:, :3], force_mid=-z[:, 3:], travel=travel, effort=0.25,
+                    solver={"name": "casadi+ipopt", "converged": converged, "status": "Solve_Succeeded",
+                            "iterations": 12, "objective": -travel, "seconds": 1.5, "stages": [{"iterations": 12}]})
+
+
+@pytest.fixture
+def canned(monkeypatch):
+    """The solve replaced by answers given in advance (``canned.answers``); the problems it was asked are in
+    ``canned.asked``."""
+    class Canned:
+        answers: list = []
+        asked: list = []
+
+    def solve_bound(params, stages, guess):
+        Canned.asked = stages
+        return Canned.answers
+
+    monkeypatch.setattr(bound, "solve_bound", solve_bound)
+    monkeypatch.setattr(bound, "safe_guess", lambda: None)
+    monkeypatch.setattr(command, "violation", lambda params, problem, solution: 3e-9)
+    monkeypatch.setattr(command, "check", lambda params, problem, solution: {"ok": False, "grf_ok": False})
+    return Canned
+
+
+def test_the_answer_is_printed_and_written_whole(tmp_path, capsys, canned):
+    canned.answers = [_solution(1.2), _solution(1.0)]
+    out = tmp_path / "least.npz"
+    assert main(["optimal", "--distance", "1.0", "--nodes", "4,4,5", "--no-robust", "--out", str(out)]) == 0
+    assert [(p.objective, p.travel, p.nodes, p.rest_offset) for p in canned.asked] == [
+        ("travel", None, (4, 4, 5), None), ("effort", 1.0, (4, 4, 5), None)]
+    text = capsys.readouterr().out
+    assert "the least effort for 1 m: converged (Solve_Succeeded), 12 iterations" in text
+    assert "constraint violation 3.0e-09" in text and "travel 1.0000 m" in text and "FAIL: grf_ok" in text
+    data = np.load(out)
+    expected = canned.answers[-1]
+    assert all(np.array_equal(data[k], getattr(expected, k)) for k in ARRAYS)
+    assert data["converged"] and data["iterations"] == 12 and data["constraint_violation"] == 3e-9
+    assert data["travel"] == 1.0 and str(data["status"]) == "Solve_Succeeded"
+    assert json.loads(str(data["solver"]))["stages"] == [{"iterations": 12}]
+    assert json.loads(str(data["problem"]))["travel"] == 1.0
+    assert [p.name for p in tmp_path.iterdir()] == ["least.npz"]
+
+
+def test_a_solve_that_does_not_converge_exits_3_and_says_so(tmp_path, capsys, canned):
+    canned.answers = [_solution(1.2, converged=False)]
+    out = tmp_path / "far.npz"
+    assert main(["optimal", "--out", str(out)]) == 3
+    assert "the farthest jump: NOT CONVERGED" in capsys.readouterr().out
+    assert not np.load(out)["converged"]  # written, flagged
+
+
+def test_a_distance_beyond_the_farthest_jump_exits_3_and_writes_nothing(tmp_path, capsys, canned):
+    canned.answers = [_solution(1.2)]  # solve_bound stops after the farthest
+    assert main(["optimal", "--distance", "2", "--out", str(tmp_path / "x.npz")]) == 3
+    assert "no jump of 2 m within these limits: the farthest reaches 1.2000 m" in capsys.readouterr().out
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.slow
+def test_a_real_solve_of_a_coarse_mesh(tmp_path):
+    """The farthest jump on the 4/4/5 mesh, solved by the command from the safe jump (about half a minute
+    here): it converges, its constraints hold, and the file holds it."""
+    out = tmp_path / "far.npz"
+    result = subprocess.run([sys.executable, "-m", "biped", "optimal", "--nodes", "4,4,5", "--out", str(out)],
+                            capture_output=True, text=True, timeout=900)
+    assert result.returncode == 0, result.stderr
+    assert "the farthest jump: converged" in result.stdout
+    data = np.load(out)
+    assert data["converged"] and data["constraint_violation"] < 1e-7 and 0.3 < data["travel"] < 2.0
+    assert data["s"].shape == (4 + 4 + 5 + 3, 6) and data["iterations"] > 0
