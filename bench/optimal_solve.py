@@ -1,4 +1,4 @@
-"""Solve the farthest jump (biped.analysis.optimal) from the safe 0.50 m jump of docs/safe-jump.md and
+"""Solve the farthest jump (biped.analysis.collocation) from the safe 0.50 m jump of docs/safe-jump.md and
 judge it: the checks resampled at dt, the defects, the time. Usage:
     python bench/optimal_solve.py OUT.json [nodes_s nodes_f nodes_l] [objective]
 """
@@ -9,7 +9,13 @@ import time
 
 import numpy as np
 
-from biped.analysis import optimal as op
+from types import SimpleNamespace
+
+from biped.analysis.collocation import guess as _guess
+from biped.analysis.collocation import problem as _problem
+from biped.analysis.collocation import reading as _reading
+from biped.analysis.collocation import solution as _solution
+from biped.analysis.collocation import solve as _solve
 from biped.analysis.checks import check_jump
 from biped.engine.jump import simulate
 from biped.engine.landing import LandingPlan
@@ -18,6 +24,11 @@ from biped.model.parameters import Parameters
 SAFE = dict(phi1=0.7711876399902858, phi2=2.301121373193855, phi3=1.2453043861993367, Ts=0.11068972119742909,
             profile="zero-force", kappa_y=0.7732427468987686, kappa_x=1.293482691794272)
 SAFE_PLAN = dict(touchdown_height=0.85, drop=0.2417601026943946, rise=0.1254536630381924, rise_time=0.8)
+
+# the collocation's names this script uses, under one prefix
+op = SimpleNamespace(H1=_problem.H1, Problem=_problem.Problem, guess_from_trajectory=_guess.guess_from_trajectory,
+                     guess_from_solution=_guess.guess_from_solution, Solution=_solution.Solution,
+                     solve_staged=_solve.solve_staged, trajectory=_reading.trajectory, defects=_reading.defects)
 
 FAILED = ("unilateral_contact", "friction_ok", "zmp_inside_support", "above_ground", "joint_limits_ok",
           "grf_ok", "torque_ok", "speed_ok", "power_ok")

@@ -85,6 +85,14 @@ def com_chain(params: Parameters) -> np.ndarray:
     return np.asarray(params.masses[1:], dtype=float) @ (CHAIN * lengths) / params.total_mass
 
 
+def com_sum(values, params: Parameters):
+    """(m0 v0 + m1 v1 + m2 v2 + m3 v3) / M for one value per link (foot, shank, thigh, torso): the
+    whole-body CoM's coordinate from the links' (floats, arrays or CasADi symbols, summed in this order)."""
+    m0, m1, m2, m3 = params.masses
+    v0, v1, v2, v3 = values
+    return (m0 * v0 + m1 * v1 + m2 * v2 + m3 * v3) / params.total_mass
+
+
 def com_offset(theta, params: Parameters) -> np.ndarray:
     """(x_cm - x0, y_cm - y0), m, (N, 2): the CoM seen from the ankle, from joint angles ``theta`` (N, 3)."""
     return centre_of_mass(body_coordinates(theta, (0.0, 0.0), params), params)

@@ -48,7 +48,7 @@ Feed-forward torques come from inverse dynamics of the re-planned motion
 loop. The robot's fall or standing is judged from MuJoCo's state by :func:`biped.mujoco.verdict.judge`.
 
 **Without a landing plan** (``plan=None``: a jump that has none to re-plan by, the collocation optimum of
-:mod:`biped.analysis.optimal`), the weighing and the balance term act as above, and
+:mod:`biped.analysis.collocation`), the weighing and the balance term act as above, and
 
 - in flight the knee and hip follow :func:`biped.mujoco.placement.placement_reference`: the plan's ankle
   seen from the measured CoM, with the torso where it is (the stance's small H_cm error then turns the
@@ -291,7 +291,7 @@ def closed_loop_landing(trajectory: Trajectory, plan: LandingPlan | None, *, tor
     fields); ``feedback`` ... ``cop_margin``: the :class:`ClosedLoopOptions`.
 
     ``plan`` None: a jump with no landing plan to re-plan by (the collocation's optimum,
-    :mod:`biped.analysis.optimal`): the flight is the jump's own, with the foot placed against the
+    :mod:`biped.analysis.collocation`): the flight is the jump's own, with the foot placed against the
     measured CoM (``place_foot``), and the landing keeps the plan's clock (module docstring), scaled at
     takeoff to the measured flight (``rescale_flight``); the weighing and the balance term act as with a
     plan. ``place_foot`` and ``rescale_flight`` act only without a plan (a plan's flight is re-planned

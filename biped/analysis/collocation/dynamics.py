@@ -22,7 +22,7 @@ import types
 import numpy as np
 
 from ...model.generated import batched
-from ...model.kinematics import PHI, X, Y
+from ...model.kinematics import PHI, X, Y, com_sum
 from ...model.parameters import Parameters
 
 #: indices in q (MODEL.md's order) of the generalised coordinates s = (x0, y0, phi0, phi1, phi2, phi3)
@@ -109,9 +109,8 @@ def com_x(s, params: Parameters, cos):
     """The whole-body CoM's x (m) for s, the foot's centre at x0 (eqs. (3)-(9)), as the collocation states
     it (the links' centres up the chain, then the mass-weighted sum over M)."""
     l0, l1, l2, l3 = params.lengths
-    m0, m1, m2, m3 = params.masses
     x0, p1, p2, p3 = s[0], s[3], s[4], s[5]
     x1 = x0 + l1 / 2 * cos(p1)
     x2 = x1 + l1 / 2 * cos(p1) + l2 / 2 * cos(p2)
     x3 = x2 + l2 / 2 * cos(p2) + l3 / 2 * cos(p3)
-    return (m0 * x0 + m1 * x1 + m2 * x2 + m3 * x3) / params.total_mass
+    return com_sum((x0, x1, x2, x3), params)
