@@ -294,7 +294,8 @@ class ChunkFailed(RuntimeError):
                          "written: try a smaller --chunk-size")
 
 
-def _usable_cpus() -> int:
+def usable_cpus() -> int:
+    """The cores this process may run on (its CPU affinity; the CPU count where that is unknown)."""
     try:
         return len(os.sched_getaffinity(0))
     except AttributeError:  # not Linux
@@ -337,7 +338,7 @@ def connect(scheduler: str, workers: int | None):
             warnings.filterwarnings("ignore", message="Port .* is already in use", category=UserWarning)
             # CRITICAL: a worker that loses its scheduler while the cluster closes after Ctrl-C logs an
             # ERROR with a traceback; a chunk's own failure still reaches the client through its future
-            cluster = LocalCluster(n_workers=workers or _usable_cpus(), threads_per_worker=1, processes=True,
+            cluster = LocalCluster(n_workers=workers or usable_cpus(), threads_per_worker=1, processes=True,
                                    dashboard_address=None, silence_logs=logging.CRITICAL)
         try:
             client = Client(cluster)
@@ -345,7 +346,7 @@ def connect(scheduler: str, workers: int | None):
             # closes the cluster), or each worker would print its own KeyboardInterrupt traceback
             client.run(_ignore_sigint)
         except BaseException:
-            _close(None, cluster)
+            close_cluster(None, cluster)
             raise
         return client, cluster
     return Client(scheduler, timeout="10s"), None
@@ -385,7 +386,7 @@ def check_workers(client, chunk_bytes: int = 0) -> None:
                          f"memory limit, {size_text(min(small))}; shrink --chunk-size")
 
 
-def _close(client, cluster) -> None:
+def close_cluster(client, cluster) -> None:
     """Close a Dask client and a local cluster quietly (its workers are ended)."""
     import logging
 

@@ -43,7 +43,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "'local' (a LocalCluster on this machine); default: in this process")
     parser.add_argument("--workers", type=count,
                         help=f"worker processes of --scheduler local (default: the usable CPUs, here "
-                             f"{sweep._usable_cpus()}); results do not depend on it")
+                             f"{sweep.usable_cpus()}); results do not depend on it")
     # "-1e-1" is a number here, not an option (argparse only knows "-1" and "-.5")
     parser._negative_number_matcher = re.compile(r"^-(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?$")
 
@@ -92,7 +92,7 @@ def _check_memory(args, params, Ts: float, steps: int) -> int:
     import numba
 
     per_jump = sweep.result_bytes(params, args.profile)
-    here = (args.workers or sweep._usable_cpus()) if args.scheduler == "local" else (1 if args.scheduler is None else 0)
+    here = (args.workers or sweep.usable_cpus()) if args.scheduler == "local" else (1 if args.scheduler is None else 0)
     threads = numba.get_num_threads() if args.scheduler is None else 1
     need = sweep.memory_needed(args.samples, args.chunk_size, per_jump, here, steps, threads)
     have = sweep.available_memory()
@@ -140,7 +140,7 @@ def main(args) -> int:
             except sweep.ChunkFailed as error:
                 print(f"{prog}: error: {error}", file=sys.stderr)
                 return 1
-            sweep._close(client, cluster)
+            sweep.close_cluster(client, cluster)
             client = cluster = None
             signals.defer()  # a stop now waits for the whole file: "was it written?" has one answer
             failed = None
@@ -159,14 +159,14 @@ def main(args) -> int:
         except KeyboardInterrupt as stop:
             signals.handled()  # the exit status says it; a second stop would only cut the clean-up short
             signum = stop.signum if isinstance(stop, Interrupted) else signal.SIGINT
-            sweep._close(client, cluster)
+            sweep.close_cluster(client, cluster)
             done = f"{shown_path(wrote)} was written whole" if wrote is not None else "nothing written"
             with contextlib.suppress(OSError):  # after SIGHUP the terminal may be gone (EIO)
                 print(f"{prog}: stopped by {signal.Signals(signum).name} after {time.perf_counter() - start:.1f} "
                       f"s; {done}", file=sys.stderr)
             return 128 + signum
         finally:
-            sweep._close(client, cluster)
+            sweep.close_cluster(client, cluster)
     failure = arrays["failure"]
     causes, counts = np.unique(failure[failure != ""], return_counts=True)
     failed = ", ".join(f"{c} {k}" for c, k in zip(causes, counts)) or "none"
