@@ -1,10 +1,10 @@
 """The two tiers of the tests: `make test` (the fast tier, ``-m "not slow"``) and `make test-all` (every test).
 
-A test is marked ``slow`` (by :func:`mark`, from ``pytest_collection_modifyitems`` in conftest.py) when it
-uses the ``smoke_reports`` fixture (the smoke build of every notebook run) or its node id starts with one
-of :data:`SLOW`. The fast tier keeps the unit and property tests and one small notebook run
-(tests/test_notebooks.py, ``test_one_notebook_run_headless``). The measured seconds of each tier and of the
-slowest tests, with the commands, are in docs/speed.md.
+A test is ``slow`` when its file marks it so (``@pytest.mark.slow``), or, marked by :func:`mark` (from
+``pytest_collection_modifyitems`` in conftest.py), when it uses the ``smoke_reports`` fixture (the smoke
+build of every notebook run) or its node id starts with one of :data:`SLOW`. The fast tier keeps the unit
+and property tests and one small notebook run (tests/test_notebooks.py, ``test_one_notebook_run_headless``).
+The measured seconds of each tier and of the slowest tests, with the commands, are in docs/speed.md.
 """
 
 from __future__ import annotations
@@ -15,7 +15,8 @@ import pytest
 
 #: Node ids (or their beginnings: a test without its parameters) of the slow tests that do not use
 #: ``smoke_reports``: end-to-end tests in a browser, of worker processes and clusters, of signals and full
-#: disks; and of the property tests run for every case of the paper's jumps, the cases after the first.
+#: disks, of the campaign's processes; and of the property tests run for every case of the paper's jumps (and
+#: both formulations), the body formulation's cases after the first.
 SLOW = (
     "tests/test_lab.py::test_jupyterlab_shows_the_viewer_inline_offline_and_it_draws_the_robot",
     "tests/test_recording.py::test_web_viewer_draws_the_robot",
@@ -35,7 +36,19 @@ SLOW = (
     "tests/test_landing.py::test_body_and_reduced_formulations_agree_through_the_landing",
     "tests/test_landing.py::test_landing_runs_keep_zmp_and_momentum_and_end_at_rest[config2_landing]",
     "tests/test_landing.py::test_mujoco_replay_of_the_landing_runs_stands_and_the_papers_does_not",
+    "tests/test_jump.py::test_stance_zmp_momentum_and_profile[config1-zero-force-body]",
+    "tests/test_jump.py::test_stance_zmp_momentum_and_profile[config2-paper-body]",
+    "tests/test_jump.py::test_stance_zmp_momentum_and_profile[config2-zero-force-body]",
+    "tests/test_error_control.py::test_near_singular_jump_is_right_or_unresolved[body]",
     "tests/test_mujoco_replay.py::test_the_landing_aware_jump_stands_where_the_papers_falls[config2_landing]",
+    "tests/test_sim.py::test_the_campaign_in_parallel_is_the_serial_campaign",
+    # the closed loop's cases beyond its nominal landing (test_closed_loop_replans_and_stands_nominally)
+    "tests/test_campaign.py::test_the_robot_weighs_itself_and_the_controller_puts_the_difference_on_the_torso",
+    "tests/test_campaign.py::test_the_closed_loop_weighs_a_heavy_torso_and_flies_with_the_angular_momentum_it_measured",
+    "tests/test_campaign.py::test_without_a_plan_the_closed_loop_keeps_the_plans_clock",
+    "tests/test_campaign.py::test_without_a_plan_the_closed_loop_scales_the_flights_clock_and_stands",
+    "tests/test_campaign.py::test_with_the_foot_flat_the_closed_loop_holds_the_ankle_to_its_bound",
+    "tests/test_campaign.py::test_the_closed_loops_stiffer_flight_ankle_keeps_the_foot_flatter",
 )
 
 #: Notebooks whose runs read other notebooks' products, and those notebooks: notebook 9's comparison reads
