@@ -108,8 +108,12 @@ def test_design_answers_and_says_when_none_is_safe(tmp_path, capsys):
     (["--distance", "1", "--budget", "0"], "--budget: 0.0 must be positive"),
     (["--distance", "1", "--simulations", "5", "--budget", "2"], "--budget: not allowed with argument --simulations"),
 ])
-def test_design_bad_values_exit_2(args, message, tmp_path):
-    result = subprocess.run([sys.executable, "-m", "biped", "design", *args, "--cache", str(tmp_path / "cache")],
-                            capture_output=True, text=True)
-    assert result.returncode == 2 and message in result.stderr and result.stderr.count("\n") <= 7
-    assert "Traceback" not in result.stderr and not (tmp_path / "cache").exists()  # nothing written
+def test_design_bad_values_exit_2(args, message, tmp_path, capsys):
+    """In-process (argparse's own refusals exit through SystemExit); nothing searched, nothing written."""
+    try:
+        code = main(["design", *args, "--cache", str(tmp_path / "cache")])
+    except SystemExit as stop:
+        code = stop.code
+    err = capsys.readouterr().err
+    assert code == 2 and message in err and err.count("\n") <= 7
+    assert not (tmp_path / "cache").exists()

@@ -29,9 +29,8 @@ def test_every_tool_has_help():
 
 @pytest.mark.parametrize("name, arguments", [("book.py", ()), ("compare_reports.py", ("a",)),
                                              ("copy_mathjax.py", ("a", "b")), ("notebook_deps.py", ()),
-                                             ("report_timings.py", ("a", "--cells", "x")), ("run_notebook.py", ()),
-                                             ("run_notebook.py", ("check", "a")), ("run_notebook.py", ("a", "b")),
-                                             ("skip_iri_format.py", ("a",))])
+                                             ("report_timings.py", ("a", "--cells", "x")),
+                                             ("run_notebook.py", ("check", "a")), ("skip_iri_format.py", ("a",))])
 def test_a_wrong_command_line_exits_2_with_the_usage(name, arguments):
     result = tool(ROOT / "tools" / name, *arguments)
     assert result.returncode == 2 and result.stderr.startswith("usage: ") and "Traceback" not in result.stderr
@@ -48,3 +47,7 @@ def test_run_notebook_keeps_its_command_lines():
         options = run_notebook.parse_args(argv)
         assert (options.command, options.notebook, options.run_file, options.reports) == \
             ("run", "n.ipynb", "r.yaml", "reports")
+    for argv in ([], ["n.ipynb", "r.yaml"], ["check", "a", "b", "c"]):
+        with pytest.raises(SystemExit) as stop:
+            run_notebook.parse_args(argv)
+        assert stop.value.code == 2

@@ -40,7 +40,7 @@ SLOW = (
     "tests/test_jump.py::test_stance_zmp_momentum_and_profile[config2-paper-body]",
     "tests/test_jump.py::test_stance_zmp_momentum_and_profile[config2-zero-force-body]",
     "tests/test_error_control.py::test_near_singular_jump_is_right_or_unresolved[body]",
-    "tests/test_mujoco_replay.py::test_the_landing_aware_jump_stands_where_the_papers_falls[config2_landing]",
+    "tests/test_mujoco_replay.py::test_the_landing_aware_jump_stands_where_the_papers_falls",
     "tests/test_sim.py::test_the_campaign_in_parallel_is_the_serial_campaign",
     # the closed loop's cases beyond its nominal landing (test_closed_loop_replans_and_stands_nominally)
     "tests/test_campaign.py::test_the_robot_weighs_itself_and_the_controller_puts_the_difference_on_the_torso",
