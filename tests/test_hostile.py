@@ -538,3 +538,16 @@ def test_jump_interrupted_while_writing_keeps_the_old_set(tmp_path, signum):
     else:
         assert process.returncode == -signum and err == []
     assert {p.name: p.read_bytes() for p in tmp_path.iterdir()} == before  # hidden leftovers would show too
+
+
+def test_recovery_removes_the_probes_of_writers_no_longer_running(tmp_path):
+    """A SIGKILL during the folder check leaves its probe (it cannot be deferred); the next reader or
+    writer removes it when its writer's process has ended, and leaves a running writer's alone."""
+    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True)
+    pid = int(dead.stdout)
+    (tmp_path / f"{outputs._PROBE_PREFIX}{pid}-abc").write_text("")
+    (tmp_path / f"{outputs._PROBE_PREFIX}{pid}-dir").mkdir()
+    live = tmp_path / f"{outputs._PROBE_PREFIX}{os.getpid()}-xyz"
+    live.write_text("")
+    recover(tmp_path)
+    assert leftovers(tmp_path) == [live]

@@ -173,10 +173,29 @@ def _probe(folder: Path, where: Path, create_folder: bool) -> None:
         _probe_now(folder, where, create_folder)
 
 
+def _probe_prefix() -> str:
+    """A probe's name starts with its writer's process id, so that a reader can tell a killed writer's."""
+    return f"{_PROBE_PREFIX}{os.getpid()}-"
+
+
+def _stale_probe(path: Path) -> bool:
+    """``path`` is a probe whose writer is no longer running (SIGKILL cannot wait for the probe's removal)."""
+    pid = path.name[len(_PROBE_PREFIX):].split("-", 1)[0]
+    if not pid.isdigit():
+        return False
+    try:
+        os.kill(int(pid), 0)
+    except ProcessLookupError:
+        return True
+    except OSError:  # running, another user's
+        return False
+    return False
+
+
 def _probe_now(folder: Path, where: Path, create_folder: bool) -> None:
     try:
         if create_folder:
-            probe = tempfile.mkdtemp(prefix=_PROBE_PREFIX, dir=where)
+            probe = tempfile.mkdtemp(prefix=_probe_prefix(), dir=where)
             try:
                 fd, name = tempfile.mkstemp(dir=probe)
                 os.close(fd)
@@ -184,7 +203,7 @@ def _probe_now(folder: Path, where: Path, create_folder: bool) -> None:
             finally:
                 os.rmdir(probe)
         else:
-            fd, name = tempfile.mkstemp(prefix=_PROBE_PREFIX, dir=where)
+            fd, name = tempfile.mkstemp(prefix=_probe_prefix(), dir=where)
             os.close(fd)
             os.unlink(name)
     except OSError as error:
@@ -325,7 +344,8 @@ def _stage_and_commit(folder: Path, files, names: list, remove: list, created: l
 
 
 def recover(folder) -> None:
-    """Complete a set a killed writer left half-committed, and remove stale staging folders."""
+    """Complete a set a killed writer left half-committed, and remove stale staging folders and the probes
+    of writers no longer running."""
     folder = Path(folder)
     if folder.is_dir():
         with _locked(folder, exclusive=True):
@@ -360,6 +380,9 @@ def _recover_locked(folder: Path) -> None:
         stale.unlink()
     for stale in folder.glob(STAGING_PREFIX + "*"):  # every live writer holds the lock we hold
         shutil.rmtree(stale, ignore_errors=True)
+    for probe in folder.glob(_PROBE_PREFIX + "*"):  # a probe is made without the lock: only a dead writer's
+        if _stale_probe(probe):
+            shutil.rmtree(probe, ignore_errors=True) if probe.is_dir() else probe.unlink(missing_ok=True)
 
 
 def _roll_forward(folder: Path, journal: dict) -> None:
