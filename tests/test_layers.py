@@ -144,3 +144,13 @@ def test_subpackages_only_document():
 def test_few_modules_at_the_top():
     top = sorted(p.name for p in PACKAGE.glob("*.py"))
     assert len(top) <= MAX_TOP_LEVEL, top
+
+
+#: At most this many lines in any module of biped/ (generated ones included): a module holds one idea.
+MAX_LINES = 500
+
+
+def test_no_module_is_longer_than_the_limit():
+    long = {module_name(path): n for path in PACKAGE.rglob("*.py")
+            if (n := len(path.read_text().splitlines())) > MAX_LINES}
+    assert not long, f"modules over {MAX_LINES} lines: {long}"
