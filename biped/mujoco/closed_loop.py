@@ -78,9 +78,9 @@ from .balance import BALANCE, COP_MARGIN, ankle_torque_bound, capture_offset
 from .gains import CLOSED_LOOP_TRACKING, HOLD, Gains
 from .mjcf import build, generalized
 from .placement import flight_time_scale, placement_reference, rescaled_flight
-from .plan import first_torque, interpolate, plan_arrays
-from .replay import HOLD_TIME, torque_bound
-from .sim import HOLD_STEP, LIFT_HEIGHT, Command, Observation, Perturbation, preload, run, static_torques
+from .plan import interpolate, plan_arrays
+from .replay import HOLD_TIME
+from .sim import HOLD_STEP, LIFT_HEIGHT, Command, Observation, Perturbation, run, start_on_plan, static_torques
 from .verdict import Landing, judge
 from .weighing import estimated_parameters, weigh
 
@@ -319,10 +319,9 @@ def closed_loop_landing(trajectory: Trajectory, plan: LandingPlan | None, *, tor
     controller = build(plan_params, **({} if mu is None else {"mu": mu}))  # its static torques: the model's
     resting = static_torques(controller, start)
     loop = ClosedLoop(trajectory, plan, plan_params, controller, resting, options, info)
-    first = first_torque(trajectory, loop.arrays[3]) if delay == 0 else resting
-    preload(robot, d, start, first, trajectory.grf[0, 1] if delay == 0 else params.total_mass * params.g)
+    start_on_plan(robot, d, trajectory, start, loop.arrays[3], resting, delay)
     shift_at = 0.5 * float(trajectory.q[trajectory.touchdown_index, 0])
-    replay = run(robot, d, loop, perturbation=world, shift_at=shift_at, torque_limit=torque_bound(torque_limit),
+    replay = run(robot, d, loop, perturbation=world, shift_at=shift_at, torque_limit=torque_limit,
                  until=float(trajectory.t[-1]) + 5.0)  # never touched down: stop
     return judge(replay, loop.landed_at), info
 

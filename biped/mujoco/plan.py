@@ -45,8 +45,3 @@ def plan_arrays(trajectory: Trajectory):
     loads = joint_loads(trajectory)
     return (np.asarray(trajectory.t), generalized(trajectory.q), generalized(trajectory.qd), loads.torque,
             np.asarray(trajectory.phase), capture_offset(trajectory.q, trajectory.qd, trajectory.params))
-
-
-def first_torque(trajectory: Trajectory, torque) -> np.ndarray:
-    """The plan's feed-forward torque (3,) at its first time, from its torques (N, 3)."""
-    return interpolate(np.asarray(trajectory.t), torque, np.asarray(trajectory.phase), [0.0])[0]

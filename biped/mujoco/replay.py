@@ -38,10 +38,9 @@ import numpy as np
 from ..analysis.inverse_dynamics import joint_loads
 from ..engine.trajectory import Trajectory
 from ..model.kinematics import PHI
-from .gains import HOLD, LANDING_TRACKING, SOFT_TRACKING, TRACKING, Gains  # noqa: F401 (LANDING_TRACKING: mr.LANDING_TRACKING of notebooks 07-09)
+from .gains import HOLD, SOFT_TRACKING, TRACKING, Gains
 from .mjcf import Robot, build, generalized
-from .plan import first_torque
-from .sim import Perturbation, Replay, preload, run, static_torques
+from .sim import Perturbation, Replay, run, start_on_plan, static_torques
 from .tracking import PlanReplay, ReplayOptions, planned_touchdown_index
 from .verdict import Landing, judge
 
@@ -126,29 +125,18 @@ def replay(trajectory: Trajectory, *, feedback: Gains | None = None, torso_mass_
                          mu=mu, floor_shift=floor_shift)
     if not (np.isfinite(hold_time) and hold_time >= 0):
         raise ValueError(f"hold_time: {hold_time!r} s must be a non-negative number")
-    limit = torque_bound(torque_limit)
-    params = trajectory.params
-    robot = world.robot(params)
+    robot = world.robot(trajectory.params)
     d = robot.data()
     tau_plan = joint_loads(trajectory).torque
     start = world.start(trajectory.q[0])
     resting = static_torques(robot, start)
-    first = first_torque(trajectory, tau_plan) if delay == 0 else resting
-    preload(robot, d, start, first, trajectory.grf[0, 1] if delay == 0 else params.total_mass * params.g)
+    start_on_plan(robot, d, trajectory, start, tau_plan, resting, delay)
     options = ReplayOptions(feedback=feedback, hold_time=hold_time, hold=hold, retime=retime)
     controller = PlanReplay(trajectory, robot, generalized(trajectory.q), generalized(trajectory.qd), tau_plan,
                             options, resting)
     shift_at = 0.5 * float(trajectory.q[controller.touchdown, 0]) if floor_shift else 0.0  # m
     return run(robot, d, controller, start=controller.time(), perturbation=world, shift_at=shift_at,
-               torque_limit=limit)
-
-
-def torque_bound(torque_limit):
-    """``torque_limit`` as an array (3,) N m of positive torques, or None; a ValueError naming it otherwise."""
-    limit = None if torque_limit is None else np.asarray(torque_limit, dtype=float)
-    if limit is not None and not (limit.shape == (3,) and np.all(limit > 0)):
-        raise ValueError(f"torque_limit: {torque_limit!r} must be three positive torques, N m")
-    return limit
+               torque_limit=torque_limit)
 
 
 # -- comparison with the plan -------------------------------------------------------------------------

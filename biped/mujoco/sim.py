@@ -32,6 +32,7 @@ import numpy as np
 from ..model.kinematics import ANGLES, PHI, CentreOfMassSamples, X, Y
 from . import contacts as floor
 from .mjcf import Robot, body_state, build, generalized, set_servo_gains
+from .plan import interpolate
 
 #: A joint rate beyond this (rad/s or m/s) means the simulation has blown up (a controller made
 #: unstable by a delay, say): the run stops there and says so.
@@ -256,6 +257,26 @@ def preload(robot: Robot, d: mujoco.MjData, qpos, ctrl, vertical_force: float) -
     mujoco.mj_forward(robot.model, d)
 
 
+def start_on_plan(robot: Robot, d: mujoco.MjData, trajectory, start, torque, resting, delay: float) -> None:
+    """Put the world at rest in ``start`` (MuJoCo's qpos, (6,)) for the plan ``trajectory`` (its feed-forward
+    torques ``torque``, (N, 3) N m): under the plan's first torques and pressed into the floor by its first
+    ground force; under a ``delay`` (s), held by the ``resting`` torques and pressed by the weight."""
+    params = trajectory.params
+    if delay == 0:
+        first = interpolate(np.asarray(trajectory.t), torque, np.asarray(trajectory.phase), [0.0])[0]
+        preload(robot, d, start, first, trajectory.grf[0, 1])
+    else:
+        preload(robot, d, start, resting, params.total_mass * params.g)
+
+
+def torque_bound(torque_limit):
+    """``torque_limit`` as an array (3,) N m of positive torques, or None; a ValueError naming it otherwise."""
+    limit = None if torque_limit is None else np.asarray(torque_limit, dtype=float)
+    if limit is not None and not (limit.shape == (3,) and np.all(limit > 0)):
+        raise ValueError(f"torque_limit: {torque_limit!r} must be three positive torques, N m")
+    return limit
+
+
 class DelayLine:
     """Actuators that apply each command ``delay`` s after it was issued; before the first arrives, the
     ``resting`` torques (3,) N m."""
@@ -298,7 +319,7 @@ def run(robot: Robot, d: mujoco.MjData, controller, *, start: float = 0.0, pertu
     joint's total torque saturates at +-this (None: unbounded).
     """
     model = robot.model
-    limit = None if torque_limit is None else np.asarray(torque_limit, dtype=float)
+    limit = torque_bound(torque_limit)
     actuators = DelayLine(perturbation.delay, controller.resting)
     log = {key: [] for key in _LOGGED}
     links, diverged, shifted, plan_end, t = set(), None, False, None, start
