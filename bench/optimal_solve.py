@@ -11,6 +11,7 @@ import numpy as np
 
 from types import SimpleNamespace
 
+from biped.analysis.collocation import bound as _bound
 from biped.analysis.collocation import guess as _guess
 from biped.analysis.collocation import problem as _problem
 from biped.analysis.collocation import reading as _reading
@@ -21,9 +22,7 @@ from biped.engine.jump import simulate
 from biped.engine.landing import LandingPlan
 from biped.model.parameters import Parameters
 
-SAFE = dict(phi1=0.7711876399902858, phi2=2.301121373193855, phi3=1.2453043861993367, Ts=0.11068972119742909,
-            profile="zero-force", kappa_y=0.7732427468987686, kappa_x=1.293482691794272)
-SAFE_PLAN = dict(touchdown_height=0.85, drop=0.2417601026943946, rise=0.1254536630381924, rise_time=0.8)
+SAFE, SAFE_PLAN = _bound.SAFE_JUMP, _bound.SAFE_PLAN  # notebook 9's start (docs/safe-jump.md)
 
 # the collocation's names this script uses, under one prefix
 op = SimpleNamespace(H1=_problem.H1, Problem=_problem.Problem, guess_from_trajectory=_guess.guess_from_trajectory,
