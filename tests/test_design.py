@@ -90,6 +90,32 @@ def test_one_default_bound_in_the_api_the_command_and_notebook_8():
     assert (values["simulations"], values["samples"]) == (designer.SIMULATIONS, designer.SAMPLES)
 
 
+def test_the_envelope_is_bounded_by_a_count_of_simulations_and_repeats_exactly():
+    """explore simulates the first `simulations` screened candidates whatever the machine's speed: the same
+    rows twice, a prefix of a longer exploration's rows, and notebook 8's default is the API's."""
+    import ast
+
+    import nbformat
+
+    from conftest import ROOT
+
+    two = designer.explore(simulations=2, samples=100)
+    assert two == designer.explore(simulations=2, samples=100)
+    four = designer.explore(simulations=4, samples=100)
+    assert 0 < len(two) <= 2 and len(two) <= len(four) <= 4 and four[:len(two)] == two
+    nb = nbformat.read(ROOT / "notebooks" / "08_safe_jump.ipynb", as_version=4)
+    cell = next(c for c in nb.cells if "parameters" in c.metadata.get("tags", []))
+    values = {s.targets[0].id: ast.literal_eval(s.value) for s in ast.parse(cell.source).body}
+    assert values["explore_simulations"] == designer.EXPLORE_SIMULATIONS
+
+
+@pytest.mark.parametrize("kwargs, name", [({"simulations": 0}, "simulations"), ({"simulations": 1.5}, "simulations"),
+                                          ({"simulations": True}, "simulations"), ({"samples": 0}, "samples")])
+def test_bad_exploration_arguments(kwargs, name):
+    with pytest.raises(ValueError, match=f"^{name}: "):
+        designer.explore(**kwargs)
+
+
 @pytest.mark.parametrize("kwargs, name", [({"D": 0.0}, "D"), ({"D": 1.0, "budget": -1.0}, "budget"),
                                           ({"D": 1.0, "budget": math.inf}, "budget"),
                                           ({"D": 1.0, "simulations": 0}, "simulations"),

@@ -94,6 +94,9 @@ RISE_TIME = 0.8
 SIMULATIONS = 300
 #: The candidates screened by default (stage 1).
 SAMPLES = 2000
+#: :func:`explore`'s default bound: whole simulations of screened candidates (a count, so that the
+#: envelope does not depend on the machine).
+EXPLORE_SIMULATIONS = 40
 #: The flags every safe jump must pass (besides its margins).
 FLAGS = ("unilateral_contact", "friction_ok", "zmp_inside_support", "above_ground", "joint_limits_ok", "grf_ok",
          "torque_ok", "speed_ok", "power_ok")
@@ -389,25 +392,27 @@ KEPT = tuple(f"peak_{k}_{j}" for j in JOINTS for k in ("torque", "speed", "power
     "hip_max_flexion", "min_point_height", "unilateral_contact", "zmp_inside_support")
 
 
-def explore(*, base: Parameters | None = None, limits: CheckLimits = CheckLimits(), budget: float = 60.0,
-            samples: int = 2000, seed: int = 0, min_travel: float = 0.3, min_flight: float = 0.35,
-            search_dt: float = 2e-3) -> list[dict]:
-    """Simulate the screened candidates that travel at least ``min_travel`` m (by the screen), least
-    landing force first, for ``budget`` s, and keep for each its travel (m), flight time (s), the foot's
-    clearance over a wall half way (m, :func:`biped.analysis.inverse_problem.wall_clearance`) and the
-    quantities of :data:`KEPT`: enough to judge it again under any limits (:func:`envelope`)."""
+def explore(*, base: Parameters | None = None, limits: CheckLimits = CheckLimits(),
+            simulations: int = EXPLORE_SIMULATIONS, samples: int = SAMPLES, seed: int = 0, min_travel: float = 0.3,
+            min_flight: float = 0.35, search_dt: float = 2e-3) -> list[dict]:
+    """Simulate ``simulations`` of the screened candidates that travel at least ``min_travel`` m (by the
+    screen), least landing force first, and keep for each that lands its travel (m), flight time (s), the
+    foot's clearance over a wall half way (m, :func:`biped.analysis.inverse_problem.wall_clearance`) and
+    the quantities of :data:`KEPT`: enough to judge it again under any limits (:func:`envelope`). The bound
+    is a count of whole simulations (those that fail count too), so the rows are the same on every
+    machine. Raises ValueError naming a bad ``simulations`` or ``samples``."""
     from .inverse_problem import wall_clearance
 
-    start = time.perf_counter()
+    for name, value in (("simulations", simulations), ("samples", samples)):
+        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+            raise ValueError(f"{name}: {value!r} must be a positive integer")
     base = Parameters() if base is None else base
     candidates = sample(samples, seed)
     rows = screen(candidates, base, limits, search_dt)
     order = [k for k in np.argsort([r["grf"] if np.isfinite(r["grf"]) else np.inf for r in rows])
              if np.isfinite(rows[k]["D"]) and rows[k]["D"] >= min_travel and rows[k]["Tf"] >= min_flight]
     out = []
-    for k in order:
-        if time.perf_counter() - start > budget:
-            break
+    for k in order[:simulations]:
         result = evaluate(candidates[k], base, limits, search_dt)
         if result is None:
             continue

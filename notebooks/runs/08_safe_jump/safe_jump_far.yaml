@@ -6,4 +6,4 @@ ladder: [0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1]
 samples: 3000
 seed: 1
 simulations: 300
-explore_budget: 0
+explore_simulations: 0
