@@ -110,7 +110,7 @@ reports-build: $(REPORTS)/index.html
 
 clean:
 	rm -rf reports/notebooks reports/html reports/figures reports/data reports/recordings reports/runs \
-	       reports/results.json reports/index.html reports/bench.json reports/.build \
+	       reports/results.json reports/timings.json reports/index.html reports/bench.json reports/.build \
 	       reports/mathjax reports/animations reports/MODEL.md reports/book
 
 distclean: clean

@@ -5,7 +5,7 @@ import json
 import numpy as np
 
 from biped.model.parameters import Parameters
-from biped.reports.index import build
+from biped.reports.index import CLOCK, build, split_clock
 
 PARAMETER_NAMES = ["l0", "l1", "l2", "l3", "m0", "m1", "m2", "m3", "I0", "I1", "I2", "I3", "g", "Ts", "profile",
                    "kappa_y", "kappa_x", "dt", "tol", "phi1", "phi2", "phi3"]
@@ -34,6 +34,25 @@ def test_results_json_keys_and_types(smoke_reports):
         if not name.startswith("safe_jump"):  # the designer's jumps are no configuration of the paper's
             assert "foot_horizontal_distance" in run["paper"]
         assert isinstance(run["checks"]["ok"], bool)
+
+
+def test_wall_clock_times_are_split_off_and_nothing_else_is():
+    record = {"a": 1.0, "seconds": 2.5, "solver": {"iterations": 3, "seconds": 0.1, "stages": [{"seconds": 4},
+                                                                                            {"x": [1, 2]}]},
+              "flag": {"seconds": True}, "label": "seconds"}
+    kept, times = split_clock(record)
+    assert kept == {"a": 1.0, "solver": {"iterations": 3, "stages": [{}, {"x": [1, 2]}]}, "flag": {"seconds": True},
+                    "label": "seconds"}
+    assert times == {"seconds": 2.5, "solver/seconds": 0.1, "solver/stages/0/seconds": 4}
+    assert split_clock(kept) == (kept, {})
+
+
+def test_results_json_holds_no_wall_clock_time(smoke_reports):
+    """results.json is the same on every machine; the build's clock readings are in timings.json."""
+    text = (smoke_reports / "results.json").read_text()
+    assert f'"{CLOCK}":' not in text
+    times = json.loads((smoke_reports / "timings.json").read_text())
+    assert times and all(k.endswith(f"/{CLOCK}") or k == CLOCK for k in times)
 
 
 def test_results_are_deterministic(smoke_reports, tmp_path):

@@ -3,6 +3,8 @@
 ``python -m biped.reports.index REPORTS_DIR`` reads ``REPORTS_DIR/runs/*.json`` (one per run, written by the
 notebooks) and writes ``REPORTS_DIR/results.json`` (every jump under ``"runs"``, keyed by run name, and
 the other runs' records under their own names), deterministically (the same runs give the same bytes).
+A record's wall-clock times (every ``"seconds"`` entry: a search's or a solver's time) depend on the machine,
+so they are kept out of ``results.json``, in ``REPORTS_DIR/timings.json`` (:func:`split_clock`).
 
 tools/book.py makes the book's pages from it with :func:`biped.reports.front_page.front_page` (the
 question, the verdict of :func:`biped.reports.front_page.verdict_rows`, the paper's numbers and ours, two
@@ -55,11 +57,37 @@ def first_sentence(markdown: str) -> str:
     return _SENTENCE_END.split(text, maxsplit=1)[0].rstrip(".") + "." if text else ""
 
 
+#: The key of a wall-clock time, s, in a record.
+CLOCK = "seconds"
+
+
+def split_clock(record, path: str = ""):
+    """``record`` without its wall-clock times (every :data:`CLOCK` entry, at any depth), and those times
+    by their place (``"runs/optimal_jump/solver/seconds"``, say) in a flat dict."""
+    if isinstance(record, dict):
+        kept, times = {}, {}
+        for key, value in record.items():
+            place = f"{path}/{key}" if path else str(key)
+            if key == CLOCK and isinstance(value, (int, float)) and not isinstance(value, bool):
+                times[place] = value
+            else:
+                kept[key], inner = split_clock(value, place)
+                times.update(inner)
+        return kept, times
+    if isinstance(record, list):
+        parts = [split_clock(v, f"{path}/{k}") for k, v in enumerate(record)]
+        return [p[0] for p in parts], {k: v for p in parts for k, v in p[1].items()}
+    return record, {}
+
+
 def build(reports: Path) -> None:
-    """Write ``results.json`` (see the module docstring); tools/book.py makes the pages from it."""
+    """Write ``results.json`` without wall-clock times and ``timings.json`` with them (see the module
+    docstring); tools/book.py makes the pages from the first."""
     reports = Path(reports)
-    text = json.dumps(collect(reports), indent=2) + "\n"
-    write_set(reports, {"results.json": lambda p: p.write_text(text)})
+    results, times = split_clock(collect(reports))
+    text = json.dumps(results, indent=2) + "\n"
+    timings = json.dumps(times, indent=2, sort_keys=True) + "\n"
+    write_set(reports, {"results.json": lambda p: p.write_text(text), "timings.json": lambda p: p.write_text(timings)})
 
 
 if __name__ == "__main__":
