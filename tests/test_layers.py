@@ -24,7 +24,8 @@ ALLOWED = {
     "analysis": {"engine", "model", "io", "base"},
     "mujoco": {"analysis", "engine", "model", "base"},
     "reports": {"mujoco", "analysis", "engine", "model", "io", "base"},
-    "cli": {"reports", "mujoco", "analysis", "engine", "model", "io", "base"},
+    "robots": {"analysis", "model", "base"},
+    "cli": {"robots", "reports", "mujoco", "analysis", "engine", "model", "io", "base"},
     "entry": {"cli"},
 }
 

@@ -1,5 +1,5 @@
-"""Command line: ``python -m biped jump ...``, ``python -m biped sweep ...``, ``python -m biped design ...`` and
-``python -m biped optimal ...`` (``--help`` for each).
+"""Command line: ``python -m biped jump ...``, ``python -m biped sweep ...``, ``python -m biped design ...``,
+``python -m biped optimal ...`` and ``python -m biped robot ...`` (``--help`` for each).
 
 The entry point: parses the command, runs it (:mod:`biped.cli.jump`, :mod:`biped.cli.sweep`) and
 turns what went wrong into an exit status and one line (:mod:`biped.cli.args`).
@@ -15,6 +15,7 @@ from ..errors import JumpError
 from . import design as design_command
 from . import jump as jump_command
 from . import optimal as optimal_command
+from . import robot as robot_command
 from . import sweep as sweep_command
 from .args import UsageError, WriteError
 
@@ -30,6 +31,8 @@ def build_parser() -> argparse.ArgumentParser:
     optimal_command.add_arguments(commands.add_parser("optimal", help="the optimal jump by direct collocation: the "
                                                       "farthest, or the least effort for a distance (exit 3 when "
                                                       "not solved)", description=optimal_command.DESCRIPTION))
+    robot_command.add_arguments(commands.add_parser("robot", help="lump a MuJoCo model into the four planar links and "
+                                                    "print them", description=robot_command.DESCRIPTION))
     return parser
 
 
@@ -52,6 +55,8 @@ def main(argv=None) -> int:
                 return 130
         if args.command == "sweep":
             return sweep_command.main(args)
+        if args.command == "robot":
+            return robot_command.run_robot(args)
     except UsageError as error:
         print(f"python -m biped: error: {error}", file=sys.stderr)
         return 2
