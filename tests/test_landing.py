@@ -246,3 +246,15 @@ def test_a_flight_keeps_the_angular_momentum_it_is_given():
         simulate_flight(params, takeoff, "body", gap=gap, angular_momentum=H0)
     with pytest.raises(ValueError, match="finite"):
         simulate_flight(params, takeoff, "reduced", gap=gap, angular_momentum=float("nan"))
+
+
+@pytest.mark.parametrize("rise", [(), (0.1, 0.8)])
+def test_the_vertical_profile_at_a_float_is_the_array_value_to_the_bit(rise):
+    """derivative(s) on floats and on an array agree exactly, each order, before, on and after the corners."""
+    profile = VerticalProfile.solve(0.9, -1.2, 9.81, 0.2, *rise)
+    s = np.concatenate([np.linspace(-0.1, profile.end + 0.5, 501), [0.0, profile.T1, profile.end]])
+    for order in range(4):
+        along = profile.derivative(s, order)
+        one_by_one = np.array([profile.derivative(float(x), order) for x in s])
+        assert along.tobytes() == one_by_one.tobytes(), order
+        assert all(type(profile.derivative(x, order)) is float for x in (float(s[3]), np.float64(s[3])))

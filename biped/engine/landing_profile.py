@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -69,24 +70,46 @@ class VerticalProfile:
         """When the CoM comes to rest for good, s: T1 + T2."""
         return self.T1 + self.T2
 
-    def derivative(self, s, order: int = 0):
-        """y (m), ydot (m/s), yddot (m/s^2) or the jerk (m/s^3), order 0-3, at s (s, float or array)."""
+    @cached_property
+    def _derivatives(self) -> tuple:
+        """The quintic's coefficients and those of its derivatives of order 1-3 (ascending powers), and the
+        rise's h(u) and its derivatives, as lists of floats: computed once, read by :meth:`derivative`."""
         P = np.polynomial.polynomial
-        c = np.asarray(self.coefficients)
-        if order:
-            c = P.polyder(c, order)
+        c, h = np.asarray(self.coefficients), np.array([0.0, 0.0, 0.0, 10.0, -15.0, 6.0])
+        return (tuple((P.polyder(c, k) if k else c).tolist() for k in range(4)),
+                tuple((P.polyder(h, k) if k else h).tolist() for k in range(4)))
+
+    def derivative(self, s, order: int = 0):
+        """y (m), ydot (m/s), yddot (m/s^2) or the jerk (m/s^3), order 0-3, at s (s, float or array); a
+        float s is evaluated on floats with the same operations as an array (Horner), to the same bits."""
+        quintic, rise = self._derivatives
+        if isinstance(s, float):
+            return self._derivative_at(s, order, quintic[order], rise[order])
+        P = np.polynomial.polynomial
         s_arr = np.asarray(s, dtype=float)
-        value = P.polyval(np.minimum(s_arr, self.T1), c)
+        value = P.polyval(np.minimum(s_arr, self.T1), np.asarray(quintic[order]))
         if order > 0:
             value = np.where(s_arr <= self.T1, value, 0.0)
         if self.T2 > 0:  # the rise: rest-to-rest quintic h(u) = 10 u^3 - 15 u^4 + 6 u^5
             u = np.clip((s_arr - self.T1) / self.T2, 0.0, 1.0)
-            h = np.array([0.0, 0.0, 0.0, 10.0, -15.0, 6.0])
-            up = self.rise * P.polyval(u, P.polyder(h, order) if order else h) / self.T2**order
+            up = self.rise * P.polyval(u, np.asarray(rise[order])) / self.T2**order
             if order > 0:
                 up = np.where((s_arr > self.T1) & (s_arr <= self.end), up, 0.0)
             value = value + up
         return float(value) if np.ndim(s) == 0 else value
+
+    def _derivative_at(self, s: float, order: int, quintic, rise) -> float:
+        """:meth:`derivative` at a float s: numpy's polyval (Horner from the highest power) on floats."""
+        value = horner(quintic, min(s, self.T1))
+        if order > 0 and not s <= self.T1:
+            value = 0.0
+        if self.T2 > 0:
+            u = min(max((s - self.T1) / self.T2, 0.0), 1.0)
+            up = self.rise * horner(rise, u) / self.T2**order
+            if order > 0 and not (s > self.T1 and s <= self.end):
+                up = 0.0
+            value = value + up
+        return float(value)
 
     def acceleration(self, s):
         """yddot (m/s^2): the landing's a(s) of eq. (12); :meth:`derivative` of order 2, with a fast path
@@ -101,6 +124,15 @@ class VerticalProfile:
             u = (s - self.T1) / self.T2
             return self.rise / self.T2**2 * u * (60.0 + u * (-180.0 + 120.0 * u))
         return 0.0
+
+
+def horner(coefficients, x: float) -> float:
+    """The polynomial with ``coefficients`` (ascending powers) at x, by Horner's rule in the order of
+    numpy's ``polyval``, so that a float gives the bits an array does."""
+    value = coefficients[-1] + x * 0.0
+    for a in reversed(coefficients[:-1]):
+        value = a + value * x
+    return value
 
 
 def landing_times(profile: VerticalProfile, duration: float, dt: float) -> np.ndarray:
