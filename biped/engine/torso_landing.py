@@ -86,11 +86,12 @@ class PolynomialPath:
 
     @cached_property
     def _derivatives(self) -> list:
-        P = np.polynomial.polynomial
-        out = [np.asarray(self.coefficients, dtype=float)]
+        """The coefficients of the path and of its derivatives of order 1-4 (ascending powers, floats):
+        d/ds sum c_j s^j = sum j c_j s^(j-1), the products numpy's polyder forms."""
+        out = [[float(c) for c in self.coefficients]]
         for _ in range(4):
-            out.append(P.polyder(out[-1]))
-        return [c.tolist() for c in out]
+            out.append([j * out[-1][j] for j in range(1, len(out[-1]))] or [0.0])
+        return out
 
     def derivative(self, s, order: int = 0):
         """The value (order 0) or its order-th derivative (up to 4) at s (float or array); constant after T."""
