@@ -14,9 +14,12 @@ import numpy as np
 import pytest
 
 from biped.cli.main import main
+from biped.model import kinematics
+from biped.model.parameters import Parameters
+from biped.mujoco import mjcf
 from biped.robots import h1, presets
 from biped.robots.lump import lump
-from biped.robots.mapping import JointMap, Leg, RobotModelError
+from biped.robots.mapping import JointMap, Leg, Mapping, RobotModelError
 from biped.robots.tree import home_pose, load_model, pose_qpos, resolve, sagittal_frames
 
 H1_XML = h1.MJCF.parent / "h1.xml"
@@ -119,6 +122,53 @@ def test_the_inertias_are_mujocos_joint_space_inertia(pose):
     assert abs(full[pitch, pitch] - m.dof_armature[pitch] - _about(pelvis, q, b).sum()) < 1e-9
 
 
+#: The project's own MJCF (biped.mujoco.mjcf): one leg, the tree hanging from the foot, hinges about -y.
+OWN_MAPPING = Mapping(torso="torso", legs=(Leg("ankle", "knee", "hip"),), held=mjcf.ROOT_JOINTS,
+                      torso_axis=(1.0, 0.0, 0.0))
+
+
+def test_the_projects_own_mjcf_lumps_back_to_its_parameters(tmp_path):
+    """Parameters -> the project's MuJoCo model -> lump: the same masses, lengths and inertias, every CoM at
+    mid-link, the ankle at the sole's centre, the identity joint map; and the same body coordinates."""
+    params = Parameters(l0=0.23, l1=0.47, l2=0.52, l3=0.61, m0=1.3, m1=2.9, m2=5.4, m3=21.0, I1=0.07, I3=0.9)
+    path = tmp_path / "biped.xml"
+    path.write_text(mjcf.mjcf(params))
+    b = lump(path, OWN_MAPPING)
+    np.testing.assert_allclose(b.mass, params.masses, rtol=1e-15)
+    np.testing.assert_allclose(b.inertia, params.inertias, rtol=1e-12)
+    np.testing.assert_allclose(b.length, params.lengths[:3] + (params.l3 + mjcf.LINK_RADIUS,), atol=1e-12)
+    np.testing.assert_allclose(b.com_along, (0.0, params.l1 / 2, params.l2 / 2, params.l3 / 2), atol=1e-12)
+    np.testing.assert_allclose(b.com_across, 0.0, atol=1e-12)
+    assert (b.heel, b.toe, b.ankle_height) == pytest.approx((params.l0 / 2, params.l0 / 2, mjcf.FOOT_THICKNESS / 2))
+    assert b.joint_map == JointMap(sign=(1.0, 1.0, 1.0), offset=(0.0, 0.0, 0.0), legs=1)
+    assert b.joint_range == (None, None, None) and b.torque_limit == (None, None, None)
+    assert b.pose.startswith("qpos0")
+    theta = np.random.default_rng(3).uniform(0, 3, size=(20, 3))
+    phi = np.concatenate([np.zeros((20, 1)), theta], axis=1)
+    ankle = (0.1, 0.2)
+    np.testing.assert_allclose(b.body_coordinates(phi, ankle), kinematics.body_coordinates(theta, ankle, params),
+                               atol=1e-12)
+    near = b.parameters(l3=params.l3)
+    assert near.masses == b.mass and near.inertias == b.inertia
+
+
+def test_the_projects_own_mjcf_has_mujocos_com_at_random_poses(tmp_path):
+    """The foot-rooted tree: hinge angles set in MuJoCo, the planar angles measured back, the CoM MuJoCo's."""
+    params = Parameters()
+    path = tmp_path / "biped.xml"
+    path.write_text(mjcf.mjcf(params))
+    b, m = lump(path, OWN_MAPPING), mujoco.MjModel.from_xml_path(str(path))
+    data, resolved = mujoco.MjData(m), resolve(m, OWN_MAPPING)
+    for qpos in np.random.default_rng(5).uniform(-2, 2, size=(5, m.nq)):
+        data.qpos[:] = qpos
+        mujoco.mj_forward(m, data)
+        frames = sagittal_frames(m, data, resolved)
+        turn = b.joint_map.robot_angles(frames.phi[0]) - qpos[3:6]  # measured angles: modulo 2 pi
+        np.testing.assert_allclose(np.angle(np.exp(1j * turn)), 0.0, atol=1e-12)
+        com = b.com(frames.phi[0], frames.anchors[0, 0])[0]
+        assert np.abs(com - data.subtree_com[resolved.top][[0, 2]]).max() < 1e-9
+
+
 def test_the_lumped_body_does_not_depend_on_the_leg_angles_of_its_pose():
     """h1.xml alone has no keyframe: lumped at qpos0 (straight legs), the same body as at home."""
     at_zero = lump(H1_XML, h1.MAPPING)
@@ -187,13 +237,13 @@ def _without(name):
     ("missing.xml", h1.MAPPING, "missing.xml: no such file"),
     (None, _without("left_elbow"), "joint 'left_elbow' is not mapped"),
     (None, replace(h1.MAPPING, held=h1.MAPPING.held + ("left_wrist",)), "the model has no joint 'left_wrist'"),
-    (None, replace(h1.MAPPING, root="base"), "the model has no body 'base'"),
+    (None, replace(h1.MAPPING, torso="base"), "the model has no body 'base'"),
     (None, replace(h1.MAPPING, legs=(Leg("left_ankle", "left_knee", "left_hip_roll"),),
                    held=_without("left_hip_roll").held + ("left_hip_pitch", "right_ankle", "right_knee",
                                                           "right_hip_pitch")),
      "joint 'left_hip_roll': its axis"),
     (None, replace(h1.MAPPING, legs=(Leg("left_knee", "left_ankle", "left_hip_pitch"), h1.MAPPING.legs[1])),
-     "not one chain from the foot"),
+     "not one chain from a foot"),
 ])
 def test_a_bad_file_or_mapping_is_refused_by_name(tmp_path, path, mapping, message):
     with pytest.raises(RobotModelError, match=message):

@@ -44,9 +44,9 @@ class LumpedBody:
     joint_names : per planar joint (ankle, knee, hip), the first leg's MuJoCo joint.
     joint_range : per planar joint, the robot's hinge range (lo, hi), rad, in the robot's convention; None
         if the joint has no range.
-    torque_limit : per planar joint, one leg's hinge torque range (lo, hi), N m: its actuator's control
-        range times its gear (a motor), within its force range and the joint's actuator force range; None
-        if the file gives none.
+    torque_limit : per planar joint, one leg's hinge torque range (lo, hi), N m: the sum over its actuators
+        of each one's control range times gain and gear (a motor), within its force range, and all within the
+        joint's actuator force range; (0, 0) for a joint no actuator drives, None if nothing bounds it.
     """
 
     source: str

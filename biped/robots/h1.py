@@ -18,7 +18,7 @@ MJCF = ROOT / "robots" / "unitree_h1" / "scene.xml"
 
 #: The H1's joints as the planar model's (module docstring).
 MAPPING = Mapping(
-    root="pelvis",
+    torso="pelvis",
     legs=tuple(Leg(ankle=f"{side}_ankle", knee=f"{side}_knee", hip=f"{side}_hip_pitch") for side in ("left", "right")),
     held=("left_hip_yaw", "left_hip_roll", "right_hip_yaw", "right_hip_roll", "torso",
           *(f"{side}_{joint}" for side in ("left", "right")

@@ -105,7 +105,8 @@ def _links_mass_com_inertia(model, data, link: np.ndarray):
 
 def _support(model, data, geoms, direction: np.ndarray) -> np.ndarray:
     """The points (n, 3) of the geoms farthest along the world ``direction`` (3,) (each geom's candidates:
-    a sphere's one, a capsule's or a cylinder's at each end, a box's corners); :class:`RobotModelError`
+    a sphere's one, a capsule's or a cylinder's at each end, a box's corners: exact but for a cylinder's
+    cap facing ``direction``, four points of its rim); :class:`RobotModelError`
     naming a geom of another type."""
     points = []
     for g in geoms:
@@ -118,11 +119,13 @@ def _support(model, data, geoms, direction: np.ndarray) -> np.ndarray:
             radial = direction - (direction @ axis) * axis
             norm = np.linalg.norm(radial)
             if kind == mujoco.mjtGeom.mjGEOM_CAPSULE:
-                radial = direction
+                rims = [direction]
             elif norm > 1e-12:
-                radial = radial / norm
+                rims = [radial / norm]
+            else:  # a flat cap facing ``direction``: its rim's four points on the geom's own x and y axes
+                rims = [sign * rotation[:, i] for sign in (-1.0, 1.0) for i in (0, 1)]
             for end in (-1.0, 1.0):
-                points.append(centre + end * size[1] * axis + size[0] * radial)
+                points.extend(centre + end * size[1] * axis + size[0] * rim for rim in rims)
         elif kind == mujoco.mjtGeom.mjGEOM_BOX:
             corners = np.array(np.meshgrid([-1, 1], [-1, 1], [-1, 1])).reshape(3, -1).T * size
             points.extend(centre + corners @ rotation.T)
@@ -163,12 +166,12 @@ def _joint_map(model, qpos, resolved, frames: Frames) -> JointMap:
     """sign and offset per planar joint, read at the pose (module docstring), the same for every leg."""
     relative = np.diff(frames.phi, axis=1)  # (legs, 3): above minus below
     hinge = qpos[model.jnt_qposadr[resolved.legs]]
-    offsets = np.vectorize(wrap)(hinge - frames.axis_sign * relative)
+    offsets = np.vectorize(wrap)(hinge - frames.sign * relative)
     if np.ptp(offsets, axis=0).max() > RIGHT_ANGLE_TOLERANCE:
         raise RobotModelError("mapping: the legs' hinges differ at the pose (the legs must move as one)")
     quarter = np.round(offsets / (np.pi / 2)) * (np.pi / 2)
     offsets = np.where(np.abs(offsets - quarter) <= RIGHT_ANGLE_TOLERANCE, quarter, offsets)
-    return JointMap(sign=tuple(float(s) for s in frames.axis_sign[0]), offset=tuple(float(o) for o in offsets[0]),
+    return JointMap(sign=tuple(float(s) for s in frames.sign[0]), offset=tuple(float(o) for o in offsets[0]),
                     legs=len(resolved.legs))
 
 
@@ -177,25 +180,24 @@ def _joint_range(model, j: int):
 
 
 def _torque_limit(model, j: int):
-    """One hinge's torque range (lo, hi), N m, from its actuator and the joint's actuator force range."""
-    ranges = [model.jnt_actfrcrange[j]] if model.jnt_actfrclimited[j] else []
-    actuators = np.flatnonzero((model.actuator_trntype == mujoco.mjtTrn.mjTRN_JOINT)
-                               & (model.actuator_trnid[:, 0] == j))
-    if len(actuators) > 1:
-        raise RobotModelError(f"joint {model.joint(j).name!r}: driven by {len(actuators)} actuators; the "
-                              "lumping reads one")
-    for a in actuators:
-        gear = model.actuator_gear[a, 0]
+    """One hinge's torque range (lo, hi), N m: the sum over its actuators of each one's (a motor's control
+    range times its gain and gear, within its force range times its gear), within the joint's actuator
+    force range; (0, 0) if no actuator drives it, None if nothing bounds it."""
+    total = np.zeros(2)
+    for a in np.flatnonzero((model.actuator_trntype == mujoco.mjtTrn.mjTRN_JOINT) & (model.actuator_trnid[:, 0] == j)):
+        gear, bounds = model.actuator_gear[a, 0], [np.array([-np.inf, np.inf])]
         motor = (model.actuator_gaintype[a] == mujoco.mjtGain.mjGAIN_FIXED
                  and model.actuator_biastype[a] == mujoco.mjtBias.mjBIAS_NONE
                  and model.actuator_dyntype[a] == mujoco.mjtDyn.mjDYN_NONE)
         if motor and model.actuator_ctrllimited[a]:
-            ranges.append(np.sort(gear * model.actuator_gainprm[a, 0] * model.actuator_ctrlrange[a]))
+            bounds.append(model.actuator_gainprm[a, 0] * model.actuator_ctrlrange[a])
         if model.actuator_forcelimited[a]:
-            ranges.append(np.sort(gear * model.actuator_forcerange[a]))
-    if not ranges:
-        return None
-    return (float(max(r[0] for r in ranges)), float(min(r[1] for r in ranges)))
+            bounds.append(model.actuator_forcerange[a])
+        force = (max(min(b) for b in bounds), min(max(b) for b in bounds))
+        total += np.sort(gear * np.array(force)) if np.all(np.isfinite(force)) else (-np.inf, np.inf)
+    if model.jnt_actfrclimited[j]:
+        total = np.array([max(total[0], model.jnt_actfrcrange[j, 0]), min(total[1], model.jnt_actfrcrange[j, 1])])
+    return (float(total[0]), float(total[1])) if np.all(np.isfinite(total)) else None
 
 
 def _same_for_legs(model, joints, read):

@@ -1,10 +1,11 @@
 """Which joints of a MuJoCo model are the planar model's joints, and the maps of angles and torques.
 
 A :class:`Mapping` names, per leg, the MuJoCo hinge joints that are the planar ankle, knee and hip (pitch),
-the body that carries the torso (the root), and every other joint, which the lumping holds at the pose
-(:data:`Mapping.held`: hip yaw and roll, the waist, the arms). The bodies of each planar link follow from the
-tree: a body belongs to the foot if an ankle joint lies between it and the root, else to the shank if a knee
-does, else to the thigh if a hip does, else to the torso.
+the body that carries the torso's axis, and every other joint of the robot, which the lumping holds at the
+pose (:data:`Mapping.held`: hip yaw and roll, the waist, the arms). The bodies of each planar link follow
+from the tree (:func:`biped.robots.tree.resolve`): a body belongs to the foot if it lies beyond an ankle
+joint, away from the torso, else to the shank if beyond a knee, else to the thigh if beyond a hip, else to
+the torso. The tree may hang from the torso (the H1's pelvis) or from a foot.
 
 Planar angles are MODEL.md's: phi_i counter-clockwise from +x in the sagittal plane (x forward, y up),
 phi0 the foot's forward direction, phi1 the shank's (ankle to knee), phi2 the thigh's (knee to hip), phi3
@@ -16,11 +17,13 @@ angle phi1 - phi0 (pi/2 with the shank upright on a flat foot), knee flexion phi
 phi2 - phi3: the relative angles times :data:`FLEXION_SIGN`.
 
 A robot's hinge angle is affine in the relative angle (:class:`JointMap`): q_j = sign_j rel_j + offset_j,
-sign_j = +1 or -1 (the hinge's axis along +y or -y of the world, whose x-z plane is the sagittal plane),
-offset_j read from the model at its pose (:func:`biped.robots.lump.lump`). For the Unitree H1 (axes +y,
-tree rooted at the pelvis) this is hip pitch = phi3 - phi2 = -(hip flexion), knee = phi2 - phi1 = knee
-flexion, ankle = (phi1 - phi0) - pi/2; with both legs moving together each leg's joint carries half the
-planar torque: tau_leg = sign_j tau_j / legs. tests/test_robots.py checks all of it against MuJoCo.
+sign_j = +1 or -1 (a turn q of the hinge's child about the world's +y, whose x-z plane is the sagittal
+plane, turns the child's planar angle by -q: the sign is minus the axis's y component if the child is on
+the torso's side, plus it if not), offset_j read from the model at its pose (:func:`biped.robots.lump.lump`).
+For the Unitree H1 (axes +y, children below) this is hip pitch = phi3 - phi2 = -(hip flexion), knee =
+phi2 - phi1 = knee flexion, ankle = (phi1 - phi0) - pi/2; with both legs moving together each leg's joint
+carries half the planar torque: tau_leg = sign_j tau_j / legs. tests/test_robots.py checks all of it against
+MuJoCo.
 """
 
 from __future__ import annotations
@@ -62,24 +65,24 @@ class Leg:
 class Mapping:
     """Which MuJoCo joints and bodies form the planar links and joints.
 
-    root : the body that carries the torso (the free joint's body, or the body fixed to the world).
+    torso : the body that carries the torso's axis (the H1's pelvis).
     legs : the legs that move together as the planar leg (two for a two-footed jump); their joints in the
         sagittal plane must coincide at the pose.
-    held : every other joint of the model (besides the root's free joint): held at the pose, its bodies
+    held : every other joint of the robot (besides its top body's free joint): held at the pose, its bodies
         lumped into the link that carries them. A joint neither here nor in ``legs`` is refused by name.
-    torso_axis : the torso's direction (hip upwards, phi3) in the root body's frame, 1.
+    torso_axis : the torso's direction (hip upwards, phi3) in the torso body's frame, 1.
     foot_axis : the foot's forward direction (phi0) in the foot body's frame, 1.
     """
 
-    root: str
+    torso: str
     legs: tuple[Leg, ...]
     held: tuple[str, ...] = ()
     torso_axis: tuple[float, float, float] = (0.0, 0.0, 1.0)
     foot_axis: tuple[float, float, float] = (1.0, 0.0, 0.0)
 
     def __post_init__(self):
-        if not isinstance(self.root, str) or not self.root:
-            raise RobotModelError(f"mapping: root {self.root!r} must be a body's name")
+        if not isinstance(self.torso, str) or not self.torso:
+            raise RobotModelError(f"mapping: torso {self.torso!r} must be a body's name")
         if not self.legs or not all(isinstance(leg, Leg) for leg in self.legs):
             raise RobotModelError("mapping: legs must be one or more Leg(ankle, knee, hip)")
         names = [n for leg in self.legs for n in leg.joints] + list(self.held)

@@ -23,7 +23,8 @@ def limit_values(body: LumpedBody, base: CheckLimits | None = None) -> dict[str,
     """Every field of :class:`~biped.analysis.limits.CheckLimits` for ``body`` (module docstring), plus
     ``ankle_min`` and ``ankle_max`` (rad, the ankle angle phi1 - phi0); rad, N m, rad/s, W.
 
-    Raises :class:`~biped.robots.mapping.RobotModelError` naming a joint without a range or a torque limit.
+    Raises :class:`~biped.robots.mapping.RobotModelError` naming a joint without a range or a torque limit,
+    or one no actuator turns both ways.
     """
     values = (PRESETS["h1"] if base is None else base).as_dict()
     ranges = body.flexion_ranges()
@@ -33,6 +34,8 @@ def limit_values(body: LumpedBody, base: CheckLimits | None = None) -> dict[str,
             raise RobotModelError(f"joint {body.joint_names[k]!r}: the file gives no {missing}")
         values[f"{joint}_min"], values[f"{joint}_max"] = ranges[joint]
         torque = body.joint_map.legs * min(abs(end) for end in body.torque_limit[k])
+        if not torque > 0:
+            raise RobotModelError(f"joint {body.joint_names[k]!r}: no actuator can turn it both ways")
         values[f"{joint}_torque"] = torque
         values[f"{joint}_power"] = torque * values[f"{joint}_speed"] / 4
     return values

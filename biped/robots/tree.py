@@ -53,16 +53,22 @@ def home_pose(model: mujoco.MjModel) -> tuple[np.ndarray, str]:
 class Resolved:
     """A mapping's names as the model's indices.
 
-    root : the root body's id. free : the qpos address of the root's free joint, or -1 (fixed root).
-    legs : joint ids, (legs, 3): ankle, knee, hip per leg. foot_bodies : the ankle joints' bodies (legs,).
-    link : per body, its planar link (:data:`FOOT` ... :data:`TORSO`), -1 outside the root's subtree.
+    torso : the torso body's id (it carries ``torso_axis``). top : the robot's topmost body (the world's
+    child it hangs from: the H1's pelvis, a foot-rooted model's foot). free : the qpos address of the top
+    body's free joint, or -1.
+    legs : joint ids, (legs, 3): ankle, knee, hip per leg. foot_bodies : each leg's foot body next to its
+    ankle (legs,), which carries ``foot_axis``.
+    child_above : (legs, 3), whether each leg joint's child body is on the torso's side of it.
+    link : per body, its planar link (:data:`FOOT` ... :data:`TORSO`), -1 for a body not the robot's.
     """
 
     mapping: Mapping
-    root: int
+    torso: int
+    top: int
     free: int
     legs: np.ndarray
     foot_bodies: np.ndarray
+    child_above: np.ndarray
     link: np.ndarray
 
 
@@ -89,44 +95,54 @@ def _ancestors(model, body: int) -> list[int]:
 
 
 def resolve(model: mujoco.MjModel, mapping: Mapping) -> Resolved:
-    """The mapping's names as indices, every joint of the model accounted for; :class:`RobotModelError`
+    """The mapping's names as indices, every joint of the robot accounted for; :class:`RobotModelError`
     naming the body or joint otherwise (a name the model lacks, a joint the mapping does not name, a leg
-    whose joints are not one chain ankle - knee - hip - root)."""
-    root = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, mapping.root)
-    if root <= 0:
-        raise RobotModelError(f"mapping: the model has no body {mapping.root!r} (the root)")
+    whose joints are not one chain foot - ankle - knee - hip - torso). The tree may hang from the torso (the
+    H1) or from a foot (the project's own MJCF, :mod:`biped.mujoco.mjcf`); bodies not in the torso's tree
+    (other objects of a scene) and their joints are not the robot's and are left alone."""
+    torso = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, mapping.torso)
+    if torso <= 0:
+        raise RobotModelError(f"mapping: the model has no body {mapping.torso!r} (the torso)")
     legs = np.array([[_joint_id(model, n) for n in leg.joints] for leg in mapping.legs], dtype=int)
     held = {_joint_id(model, n) for n in mapping.held}
-    free = -1
-    for j in range(model.njnt):
-        if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE and model.jnt_bodyid[j] == root:
-            free = int(model.jnt_qposadr[j])
-        elif j not in held and j not in legs:
-            raise RobotModelError(f"joint {_joint_label(model, j)} is not mapped: neither a leg's ankle, knee "
-                                  "or hip nor held (Mapping.held)")
     for j, name in zip(legs.ravel(), mapping.leg_joints):
         if model.jnt_type[j] != mujoco.mjtJoint.mjJNT_HINGE:
             raise RobotModelError(f"joint {name!r}: a leg joint must be a hinge")
+    top = _ancestors(model, torso)[-1]
+    robot = np.array([top in _ancestors(model, b) for b in range(model.nbody)])
+    link, child_above = _links(model, mapping, robot, torso, legs)
+    free = -1
+    for j in range(model.njnt):
+        if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE and model.jnt_bodyid[j] == top:
+            free = int(model.jnt_qposadr[j])
+        elif robot[model.jnt_bodyid[j]] and j not in held and j not in legs:
+            raise RobotModelError(f"joint {_joint_label(model, j)} is not mapped: neither a leg's ankle, knee "
+                                  "or hip nor held (Mapping.held)")
+    ankle_child = model.jnt_bodyid[legs[:, 0]]
+    foot_bodies = np.where(child_above[:, 0], model.body_parentid[ankle_child], ankle_child)
+    return Resolved(mapping, int(torso), int(top), free, legs, foot_bodies, child_above, link)
+
+
+def _links(model, mapping, robot: np.ndarray, torso: int, legs: np.ndarray):
+    """Each body's planar link (foot if it lies below a leg's ankle, away from the torso; else shank if
+    below a knee; else thigh if below a hip; else torso) and whether each leg joint's child is above it."""
+    subtree = {j: np.array([int(model.jnt_bodyid[j]) in _ancestors(model, b) for b in range(model.nbody)])
+               for j in legs.ravel()}
+    child_above = np.array([[subtree[j][torso] for j in leg] for leg in legs])
+    below = {j: robot & (~subtree[j] if subtree[j][torso] else subtree[j]) for j in legs.ravel()}
+    depth = np.zeros(model.nbody, dtype=int)  # 3 below a leg's ankle, 2 its knee, 1 its hip
     for leg, names in zip(legs, (leg.joints for leg in mapping.legs)):
-        chain = _ancestors(model, int(model.jnt_bodyid[leg[0]]))
-        places = [chain.index(b) if b in chain else -1 for b in (*model.jnt_bodyid[leg], root)]
-        if -1 in places or places != sorted(set(places)):
-            raise RobotModelError(f"joints {', '.join(map(repr, names))}: not one chain from the foot through "
-                                  f"the knee and the hip to the root {mapping.root!r}, in that order")
-    return Resolved(mapping, int(root), free, legs, model.jnt_bodyid[legs[:, 0]].copy(), _links(model, root, legs))
-
-
-def _links(model, root: int, legs: np.ndarray) -> np.ndarray:
-    """Each body's planar link: the nearest leg joint between it and the root names it (ankle: foot...)."""
-    joint_link = {int(model.jnt_bodyid[j]): k for leg in legs for k, j in enumerate(leg)}
-    link = np.full(model.nbody, -1, dtype=int)
-    for body in range(1, model.nbody):
-        chain = _ancestors(model, body)
-        if root not in chain:
-            continue
-        below_root = chain[:chain.index(root)]
-        link[body] = next((joint_link[b] for b in below_root if b in joint_link), TORSO)
-    return link
+        ankle, knee, hip = (below[j] for j in leg)
+        nested = not (ankle & ~knee).any() and not (knee & ~hip).any() and (knee & ~ankle).any() \
+            and (hip & ~knee).any() and ankle.any()
+        if not nested or (depth[hip] > 0).any():
+            raise RobotModelError(f"joints {', '.join(map(repr, names))}: not one chain from a foot through the "
+                                  f"ankle, the knee and the hip to the torso {mapping.torso!r}, apart from the "
+                                  "other legs")
+        depth += ankle.astype(int) + knee + hip
+    link = np.where(robot, TORSO - depth, -1)
+    link[0] = -1
+    return link, child_above
 
 
 def planar(vectors) -> np.ndarray:
@@ -146,12 +162,13 @@ class Frames:
 
     anchors : (legs, 3, 2), m: the ankle, knee and hip joints' positions (x, z).
     phi : (legs, 4), rad: phi0 (foot axis), phi1 (ankle to knee), phi2 (knee to hip), phi3 (torso axis).
-    axis_sign : (legs, 3): each leg joint's axis along +y (+1) or -y (-1) of the world.
+    sign : (legs, 3): each leg joint's sign of :class:`~biped.robots.mapping.JointMap`, +1 or -1: the axis
+        along +y or -y of the world, and reversed when the joint's child is on the torso's side of it.
     """
 
     anchors: np.ndarray
     phi: np.ndarray
-    axis_sign: np.ndarray
+    sign: np.ndarray
 
 
 def sagittal_frames(model, data, resolved: Resolved) -> Frames:
@@ -165,14 +182,15 @@ def sagittal_frames(model, data, resolved: Resolved) -> Frames:
                                   "the pose is not the pitch axis (the world's y)")
     anchors = planar(data.xanchor[resolved.legs])
     foot = data.xmat[resolved.foot_bodies].reshape(-1, 3, 3) @ np.asarray(mapping.foot_axis, dtype=float)
-    torso = data.xmat[resolved.root].reshape(3, 3) @ np.asarray(mapping.torso_axis, dtype=float)
+    torso = data.xmat[resolved.torso].reshape(3, 3) @ np.asarray(mapping.torso_axis, dtype=float)
     for name, vector in (("foot_axis", foot[0]), ("torso_axis", torso)):
         if abs(vector[1]) > PLANAR_TOLERANCE * np.linalg.norm(vector):
             raise RobotModelError(f"mapping: {name} is not in the sagittal plane at the pose "
                                   f"(world direction {np.round(vector, 6).tolist()})")
     phi = np.stack([angle(planar(foot)), angle(anchors[:, 1] - anchors[:, 0]), angle(anchors[:, 2] - anchors[:, 1]),
                     np.full(len(anchors), angle(planar(torso)))], axis=1)
-    return Frames(anchors, phi, np.sign(axes[..., 1]))
+    # a turn q of the child about +y turns its planar angle by -q: rel grows by q if the child is below
+    return Frames(anchors, phi, np.sign(axes[..., 1]) * np.where(resolved.child_above, -1.0, 1.0))
 
 
 def check_legs_coincide(model, resolved: Resolved, frames: Frames) -> None:
@@ -181,8 +199,8 @@ def check_legs_coincide(model, resolved: Resolved, frames: Frames) -> None:
     turn = np.abs(frames.phi - frames.phi[0])
     for leg in range(1, len(gap)):
         for k in range(3):
-            if gap[leg, k] > PLANAR_TOLERANCE or turn[leg, k + 1] > PLANAR_TOLERANCE or frames.axis_sign[leg, k] != \
-                    frames.axis_sign[0, k]:
+            if gap[leg, k] > PLANAR_TOLERANCE or turn[leg, k + 1] > PLANAR_TOLERANCE or frames.sign[leg, k] != \
+                    frames.sign[0, k]:
                 raise RobotModelError(f"joint {_joint_label(model, resolved.legs[leg, k])}: not where the first "
                                       f"leg's {JOINTS[k]} is in the sagittal plane at the pose (the legs must move "
                                       "as one)")
@@ -192,13 +210,13 @@ def check_legs_coincide(model, resolved: Resolved, frames: Frames) -> None:
 
 def pose_qpos(model, resolved: Resolved, joint_map, phi, base_qpos) -> np.ndarray:
     """``base_qpos`` with every leg's hinges at the planar angles ``phi`` (phi0..phi3, rad) through
-    ``joint_map`` (:class:`~biped.robots.mapping.JointMap`), and the root (free joint) turned about the
-    world's y axis so that the torso's angle is phi3; the held joints and the root's position as given."""
+    ``joint_map`` (:class:`~biped.robots.mapping.JointMap`), and the top body (free joint) turned about the
+    world's y axis so that the torso's angle is phi3; the held joints and the top body's position as given."""
     phi = np.asarray(phi, dtype=float)
     qpos = np.array(base_qpos, dtype=float)
     qpos[model.jnt_qposadr[resolved.legs]] = joint_map.robot_angles(phi)
     if resolved.free < 0:
-        raise RobotModelError(f"mapping: the root {resolved.mapping.root!r} has no free joint to turn")
+        raise RobotModelError("mapping: the robot's top body has no free joint to turn")
     data = mujoco.MjData(model)
     data.qpos[:] = qpos
     mujoco.mj_kinematics(model, data)
