@@ -60,7 +60,7 @@ import numpy as np
 
 from ..engine.jump import simulate
 from ..engine.landing import LandingPlan, VerticalProfile, capture_gap
-from ..engine.torso_landing import TorsoPaths, horizontal_path
+from ..engine.torso_landing import horizontal_path
 from ..errors import JumpError
 from ..model.gap import touchdown_time
 from ..model.parameters import Parameters
@@ -189,10 +189,12 @@ def best_offset(profile: VerticalProfile, vx: float, settle_time: float) -> tupl
     from scipy.optimize import minimize_scalar
 
     s = np.linspace(0.0, max(profile.end, settle_time), 300)
+    vertical = profile.derivative(s), profile.derivative(s, 2)  # y, yddot (TorsoPaths.com_motion's): one for every X
 
     def worst(X):
         path = horizontal_path(X, vx, profile, settle_time)
-        return float(np.nanmax(np.abs(point_mass_zmp(*TorsoPaths(profile, path, path).com_motion(s), profile.g))))
+        return float(np.nanmax(np.abs(point_mass_zmp(path.derivative(s), path.derivative(s, 2), *vertical,
+                                                     profile.g))))
 
     found = minimize_scalar(worst, bounds=RANGES["touchdown_offset"], method="bounded", options={"xatol": 1e-4})
     return float(found.x), float(found.fun)
