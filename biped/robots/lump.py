@@ -23,7 +23,6 @@ import mujoco
 import numpy as np
 
 from ..sources import ROOT
-
 from .body import ORIGIN_JOINT, LumpedBody
 from .mapping import LINKS, JointMap, Mapping, RobotModelError, wrap
 from .tree import FOOT, TORSO, Frames, check_legs_coincide, home_pose, load_model, planar, resolve, sagittal_frames
