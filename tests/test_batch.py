@@ -63,8 +63,12 @@ def test_agrees_with_the_single_path(batch, k):
     assert batch.failure[k] == "" and np.isnan(batch.failure_time[k])
     for name, value in expected.items():
         assert abs(batch.outcomes[name][k] - value) <= TOL, name
+    # the batch's outcomes hold no ankle angle: its checks are the single path's without the ankle's range,
+    # which these jumps pass, so ``ok`` agrees too
+    assert set(flags) - set(batch.checks) == {"ankle_range_ok"} and flags["ankle_range_ok"]
     for name, value in flags.items():
-        assert bool(batch.checks[name][k]) == value, name
+        if name != "ankle_range_ok":
+            assert bool(batch.checks[name][k]) == value, name
     assert batch.integration_error[k] == r.integration_error["estimate"] <= params.tol
     assert batch.dt_used[k] == r.integration_error["dt"]
 

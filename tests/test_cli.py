@@ -1,4 +1,5 @@
 import json
+import math
 import subprocess
 import sys
 
@@ -87,11 +88,23 @@ def test_jump_with_landing_carries_its_integration_error_and_the_checks(tmp_path
     assert set(np.unique(data["phase"])) == {0, 1, 2}
 
 
+def test_jump_names_the_ankle_when_its_range_fails(tmp_path, capsys):
+    """The paper's jump by the Unitree H1's own limits: its shank leans over the toes to an ankle angle of
+    0.58 rad, below the H1's 0.70; the default preset (paper_scale) allows 0..pi."""
+    assert main(["jump", "--config", "1", "--limits", "h1"]) == 0
+    verdict = next(line for line in capsys.readouterr().out.splitlines() if line.startswith("checks "))
+    assert "FAIL" in verdict and "ankle_range_ok" in verdict and "joint_limits_ok" in verdict
+    assert main(["jump", "--config", "1", "--output", str(tmp_path)]) == 0
+    checks = json.loads((tmp_path / "config1.json").read_text())["checks"]
+    assert checks["ankle_range_ok"] and checks["limits"]["ankle_max"] == math.pi and "ankle_range_ok" not in \
+        next(line for line in capsys.readouterr().out.splitlines() if line.startswith("checks "))
+
+
 def test_design_answers_and_says_when_none_is_safe(tmp_path, capsys):
     code = main(["design", "--distance", "1.0", "--simulations", "5", "--samples", "60", "--cache", str(tmp_path)])
     out = capsys.readouterr().out
     assert (code == 0) == out.startswith("SAFE: ") and (code == 3) == out.startswith("NOT SAFE: ")
-    assert list(tmp_path.glob("design_D1_H0_h1_s0_torso.json"))  # kept by its inputs
+    assert list(tmp_path.glob("design_D1_H0_paper_scale_s0_torso.json"))  # kept by its inputs
     assert main(["design", "--distance", "1.0", "--simulations", "5", "--samples", "60", "--cache", str(tmp_path)]) \
         == code
     assert capsys.readouterr().out == out  # the stored answer

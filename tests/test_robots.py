@@ -13,6 +13,7 @@ import mujoco
 import numpy as np
 import pytest
 
+from biped.analysis.limits import PRESETS
 from biped.cli.main import main
 from biped.model import kinematics
 from biped.model.parameters import Parameters
@@ -216,10 +217,24 @@ def test_the_flexion_ranges_and_the_preset_data():
     assert (values["ankle_torque"], values["knee_torque"], values["hip_torque"]) == (80.0, 600.0, 400.0)
     assert (values["knee_min"], values["knee_max"], values["hip_min"], values["hip_max"]) == (-0.26, 2.05, -1.57, 1.57)
     assert (values["ankle_min"], values["ankle_max"]) == ranges["ankle"]
-    limits, ankle = presets.check_limits(b)
-    assert limits.hip_power == 400.0 * 23.0 / 4 and ankle == ranges["ankle"]
+    limits = presets.check_limits(b)
+    assert limits.hip_power == 400.0 * 23.0 / 4 and (limits.ankle_min, limits.ankle_max) == ranges["ankle"]
     with pytest.raises(RobotModelError, match="'left_knee': the file gives no torque limit"):
         presets.limit_values(replace(b, torque_limit=(b.torque_limit[0], None, b.torque_limit[2])))
+
+
+def test_the_h1_preset_is_the_lumped_h1s_own_limits():
+    """biped.analysis.limits' ``h1`` literals are what the vendored MJCF gives: its hinge ranges as the checks'
+    angles (the ankle's included), twice one leg's motor torques, and ``paper_scale``'s speeds (the H1 URDF's),
+    landing force and friction, with powers torque x speed / 4."""
+    from_file = presets.check_limits(body())
+    assert PRESETS["h1"] == from_file
+    paper = PRESETS["paper_scale"]
+    assert (from_file.ankle_speed, from_file.knee_speed, from_file.hip_speed) == (9.0, 14.0, 23.0)
+    assert (from_file.max_grf, from_file.grf_window, from_file.mu) == (paper.max_grf, paper.grf_window, paper.mu)
+    # the H1's and the paper_scale preset differ only in the joint ranges (both bend the knee to 2.05 rad)
+    differ = {k for k, v in from_file.as_dict().items() if v != paper.as_dict()[k]}
+    assert differ == {"ankle_min", "ankle_max", "knee_min", "hip_min", "hip_max"}
 
 
 def test_the_nearest_parameters_hold_the_lengths_masses_and_inertias():

@@ -52,7 +52,9 @@ class BatchResult:
     dt_used : ndarray of float, shape (N,)
         The step the outcomes were computed with, s (``params.dt`` or a halving of it).
     checks : dict of str to ndarray, shape (N,)
-        :func:`biped.analysis.checks.evaluate` of the extremes (flags False where the jump failed).
+        :func:`biped.analysis.checks.evaluate` of the extremes (flags False where the jump failed). The
+        ankle's range is not among them: the kernel's outcomes (:data:`biped.engine.outcomes.OUTCOMES`)
+        hold no ankle angle, so ``ok`` here is judged without ``ankle_range_ok``.
     failure : ndarray of str, shape (N,)
         The cause (:data:`FAILURES`), ``""`` where the jump succeeded.
     failure_time : ndarray of float, shape (N,)

@@ -13,6 +13,10 @@ forces or the joints can reach the angles. The checks, each a number and a pass/
 - ``zmp_inside_support``: the ZMP within the foot, [-l0/2, l0/2] (eq. 14 puts it at 0);
 - ``min_point_height`` (m): the lowest point of the robot over the jump, >= 0 (no point below ground);
 - ``joint_limits_ok``: knee and hip flexion within :class:`CheckLimits` over the whole jump;
+- ``ankle_range_ok``: the ankle angle within :class:`CheckLimits`' ``ankle_min``..``ankle_max`` over the
+  whole jump (``ankle_min_angle``, ``ankle_max_angle``, rad). A summary without the ankle's extremes (the
+  batched engine's: :data:`biped.engine.outcomes.OUTCOMES` has none) leaves it out, and ``ok`` is then
+  judged without it;
 - ``max_vertical_grf`` (N): the largest R_y of the samples; ``max_vertical_grf_averaged`` (N): the
   largest mean of R_y over ``grf_window`` s (:func:`averaged_peak`), against ``max_grf`` weights (``grf_ok``);
 - actuator limits (``actuators_ok``): each joint's peak torque (N m), speed (rad/s) and power (W)
@@ -24,14 +28,20 @@ The ground checks run over every sample with the foot on the ground: the stance 
 one, the landing phase (:mod:`biped.engine.landing`).
 
 **Limits.** :class:`CheckLimits` and its named presets live in :mod:`biped.analysis.limits`
-(``PRESETS``, each with its source); the default is ``h1``: two Unitree H1 legs' torques, one joint's
-speeds, torque x speed / 4 for power, the knee flexed at most 2.05 rad and the hip at most 2.5 rad, and
-the vertical ground force averaged over 5 ms at most 3.5 m g (:func:`averaged_peak`).
+(``PRESETS``, each with its source); the default is ``paper_scale``, this project's body judged by two
+Unitree H1 legs' torques, one joint's speeds, torque x speed / 4 for power, the knee flexed at most 2.05
+rad and the hip at most 2.5 rad (the project's bound), the ankle angle within 0..pi (the shank above the
+sole), and the vertical ground force averaged over 5 ms at most 3.5 m g (:func:`averaged_peak`);
+``h1`` is the Unitree H1's own limits, its ankle's range included.
 
 Joint angles (rad): knee flexion = phi2 - phi1 (0 with the leg straight, positive with the knee ahead of
 the ankle-hip line, as a human knee bends), hip flexion = phi2 - phi3 (0 with torso and thigh in line,
-pi with the torso folded onto the thigh: the paper's starting posture). Both are unwrapped continuously
-from the initial posture, so a full turn is seen as such.
+pi with the torso folded onto the thigh: the paper's starting posture), the ankle angle = phi1 - phi0
+(pi/2 with the shank normal to the sole, less with the shank leaning forward over the toes; the paper's
+foot stays flat, phi0 = 0). All are unwrapped continuously from the initial posture, so a full turn is
+seen as such. The ankle's extremes are those of the quintic Hermite interpolant through the samples
+(:func:`biped.engine.outcomes.smooth_max`, as the engine's knee and hip) for a jump without a landing
+phase, and of the samples with one (as the knee's and hip's there).
 """
 
 from __future__ import annotations
@@ -40,18 +50,41 @@ from dataclasses import asdict
 
 import numpy as np
 
+from ..engine.outcomes import smooth_max, smooth_min
 from ..engine.trajectory import Trajectory
 from ..model import samples
 from ..model.kinematics import lowest_point_height
 from .inverse_dynamics import JOINTS, joint_loads
 from .limits import CheckLimits
 
-__all__ = ["CheckLimits", "averaged_peak", "check_jump", "evaluate", "summary"]
+__all__ = ["CheckLimits", "ankle_angle", "averaged_peak", "check_jump", "evaluate", "summary"]
 
 
 def joint_flexion(q) -> np.ndarray:
     """Knee and hip flexion, rad, (N, 2), unwrapped along the samples (see the module docstring)."""
     return samples.flexion(np.ascontiguousarray(np.atleast_2d(q), dtype=float))
+
+
+def ankle_angle(q) -> np.ndarray:
+    """The ankle angle phi1 - phi0, rad, (N,), unwrapped along the samples (as ``numpy.unwrap``) and started
+    on the branch nearest pi/2 (see the module docstring)."""
+    q = np.atleast_2d(np.asarray(q, dtype=float))
+    raw = np.unwrap(q[:, 5] - q[:, 2])
+    return raw - 2 * np.pi * np.round((raw[0] - np.pi / 2) / (2 * np.pi))
+
+
+def ankle_extremes(trajectory: Trajectory) -> dict[str, float]:
+    """The smallest and largest ankle angle of the jump, rad, keyed ``ankle_min``, ``ankle_max`` (module
+    docstring: the quintic interpolant without a landing phase, the samples with one)."""
+    r = trajectory
+    angle = ankle_angle(r.q)
+    if np.any(r.landing):
+        return {"ankle_min": float(np.min(angle)), "ankle_max": float(np.max(angle))}
+    rate = samples.joint_rates(np.ascontiguousarray(r.qd, dtype=float))[:, 0].copy()
+    second = samples.joint_rates(np.ascontiguousarray(r.qdd, dtype=float))[:, 0].copy()
+    t, k = np.ascontiguousarray(r.t, dtype=float), int(r.takeoff_index)
+    return {"ankle_min": float(smooth_min(t, angle, rate, second, k)),
+            "ankle_max": float(smooth_max(t, angle, rate, second, k))}
 
 
 #: The extremes :func:`evaluate` compares (names of :data:`biped.engine.outcomes.OUTCOMES`).
@@ -106,9 +139,10 @@ def summary(trajectory: Trajectory, actuators: bool = False,
 
     A jump without a landing phase: :attr:`Trajectory.summary` (the engine's outcomes, the batch's
     too). With a landing phase: over the samples with the foot on the ground (stance and landing), from
-    the samples here. ``actuators`` adds :func:`actuator_extremes` (inverse dynamics) and
-    ``max_vertical_grf`` (N), which the batch has not, and ``max_vertical_grf_averaged`` (N, the
-    largest mean of R_y over ``grf_window`` s, zero in flight: :func:`averaged_peak`).
+    the samples here. Both add the ankle angle's extremes (:func:`ankle_extremes`), which the batch has
+    not. ``actuators`` adds :func:`actuator_extremes` (inverse dynamics) and ``max_vertical_grf`` (N),
+    which the batch has not, and ``max_vertical_grf_averaged`` (N, the largest mean of R_y over
+    ``grf_window`` s, zero in flight: :func:`averaged_peak`).
     """
     r = trajectory
 
@@ -118,7 +152,7 @@ def summary(trajectory: Trajectory, actuators: bool = False,
 
     if not np.any(r.landing):
         extra = {**actuator_extremes(r), **forces()} if actuators else {}
-        return {**extra, **{name: r.summary[name] for name in EXTREMES}}
+        return {**extra, **{name: r.summary[name] for name in EXTREMES}, **ankle_extremes(r)}
     force, loaded = r.grf[r.support], r.grf[r.loaded]  # N, (n_support, 2) and (n_loaded, 2)
     flexion = joint_flexion(r.q)
     extra = {**actuator_extremes(r), **forces()} if actuators else {}
@@ -130,13 +164,15 @@ def summary(trajectory: Trajectory, actuators: bool = False,
         "min_point_height": float(np.min(lowest_point_height(r.q, r.params))),
         "knee_min": float(np.min(flexion[:, 0])), "knee_max": float(np.max(flexion[:, 0])),
         "hip_min": float(np.min(flexion[:, 1])), "hip_max": float(np.max(flexion[:, 1])),
+        **ankle_extremes(r),
     }
 
 
 def evaluate(extremes: dict, foot_length, weight, limits: CheckLimits = CheckLimits()) -> dict:
     """Pass/fail of every check from :func:`summary`'s extremes (floats or arrays of shape (N,)).
 
-    ``foot_length`` is l0 (m), ``weight`` is m g (N).
+    ``foot_length`` is l0 (m), ``weight`` is m g (N). Extremes without ``ankle_min`` and ``ankle_max``
+    (the batch's) leave the ankle's range out of ``ok``.
     """
     e = {k: np.asarray(v, dtype=float) for k, v in extremes.items()}
     checks = {
@@ -171,6 +207,10 @@ def evaluate(extremes: dict, foot_length, weight, limits: CheckLimits = CheckLim
         checks["ok"] = checks["ok"] & checks["actuators_ok"]
     for key in ("knee_min", "knee_max", "hip_min", "hip_max"):
         checks[f"{key}_flexion"] = e[key]
+    if "ankle_min" in e and "ankle_max" in e:
+        checks["ankle_range_ok"] = (e["ankle_min"] >= limits.ankle_min) & (e["ankle_max"] <= limits.ankle_max)
+        checks["ok"] = checks["ok"] & checks["ankle_range_ok"]
+        checks["ankle_min_angle"], checks["ankle_max_angle"] = e["ankle_min"], e["ankle_max"]
     return checks
 
 

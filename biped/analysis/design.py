@@ -9,7 +9,7 @@ Given a foot travel ``D`` (m, foot to foot) and a limit preset (:mod:`biped.anal
   ranges, the 5 ms averaged landing force, joint torques, speeds and powers) and ends standing at rest;
 - has the largest **margin**: the smallest, over every limit, of the normalised room left,
   ``1 - peak / limit`` for each joint's torque, speed and power, the landing force and the friction,
-  and the room to each end of the knee and hip ranges over the range's width (:func:`margins`).
+  and the room to each end of the knee, hip and ankle ranges over the range's width (:func:`margins`).
   A margin of 0.1 means that no quantity comes closer than 10 % of its limit.
 
 The variables: the initial posture (phi1, phi2 and the hip flexion phi2 - phi3), Ts, the stance profile
@@ -99,7 +99,7 @@ SAMPLES = 2000
 EXPLORE_SIMULATIONS = 40
 #: The flags every safe jump must pass (besides its margins).
 FLAGS = ("unilateral_contact", "friction_ok", "zmp_inside_support", "above_ground", "joint_limits_ok", "grf_ok",
-         "torque_ok", "speed_ok", "power_ok")
+         "torque_ok", "speed_ok", "power_ok", "ankle_range_ok")
 
 
 def margins(checks: dict, limits: CheckLimits, weight: float) -> dict[str, float]:
@@ -115,6 +115,10 @@ def margins(checks: dict, limits: CheckLimits, weight: float) -> dict[str, float
         low, high = getattr(limits, f"{joint}_min"), getattr(limits, f"{joint}_max")
         out[f"{joint} flexion max"] = (high - checks[f"{joint}_max_flexion"]) / (high - low)
         out[f"{joint} flexion min"] = (checks[f"{joint}_min_flexion"] - low) / (high - low)
+    if "ankle_min_angle" in checks:  # a record without the ankle's extremes leaves its range out
+        width = limits.ankle_max - limits.ankle_min
+        out["ankle angle max"] = (limits.ankle_max - checks["ankle_max_angle"]) / width
+        out["ankle angle min"] = (checks["ankle_min_angle"] - limits.ankle_min) / width
     return out
 
 
@@ -391,7 +395,8 @@ def design(D: float, *, obstacle: float = 0.0, limits: CheckLimits = CheckLimits
 #: The values of a simulated candidate that :func:`envelope` re-judges under other limits.
 KEPT = tuple(f"peak_{k}_{j}" for j in JOINTS for k in ("torque", "speed", "power")) + (
     "max_vertical_grf_averaged", "required_friction", "knee_min_flexion", "knee_max_flexion", "hip_min_flexion",
-    "hip_max_flexion", "min_point_height", "unilateral_contact", "zmp_inside_support")
+    "hip_max_flexion", "min_point_height", "unilateral_contact", "zmp_inside_support", "ankle_min_angle",
+    "ankle_max_angle")
 
 
 def explore(*, base: Parameters | None = None, limits: CheckLimits = CheckLimits(),

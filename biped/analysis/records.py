@@ -34,8 +34,9 @@ def paper_configuration(params) -> str | None:
 
 def jump_record(trajectory: Trajectory, limits: CheckLimits = CheckLimits()) -> dict:
     """The jump's parameters and outcomes, the paper's values for its configuration, the physical checks
-    (:mod:`biped.analysis.checks`, judged by ``limits``: default the ``h1`` preset of
-    :mod:`biped.analysis.limits`) and the peak joint torques and powers (:mod:`biped.analysis.inverse_dynamics`)."""
+    (:mod:`biped.analysis.checks`, judged by ``limits``: default the ``paper_scale`` preset of
+    :mod:`biped.analysis.limits`, two H1 legs' motors on this project's body) and the peak joint torques and
+    powers (:mod:`biped.analysis.inverse_dynamics`)."""
     record = {"parameters": trajectory.params.as_dict(), "formulation": trajectory.formulation}
     record.update(trajectory.outcomes())
     config = paper_configuration(trajectory.params)

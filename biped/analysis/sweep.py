@@ -11,7 +11,8 @@ on a Dask cluster (``--scheduler ADDRESS``), and writes, each an array of shape 
 - the outcomes, named as in ``results.json`` (``foot_horizontal_distance``, ``flight_time``,
   ``takeoff_com_x``, ...) and the extremes of :func:`biped.analysis.checks.summary`, NaN where the jump failed
   (:data:`biped.engine.outcomes.OUTCOMES`);
-- the check flags of :func:`biped.analysis.checks.evaluate` (``ok``, ``friction_ok``, ...; False where failed);
+- the check flags of :func:`biped.analysis.checks.evaluate` (``ok``, ``friction_ok``, ...; False where failed;
+  judged by ``paper_scale``, without the ankle's range, which the batch's outcomes do not hold);
 - ``integration_error`` (the step-doubling estimate of :mod:`biped.engine.jump`) and ``dt_used`` (s);
 - ``failure`` (the cause, ``""`` for a success) and ``failure_time`` (s, NaN for a success);
 - ``meta``: one JSON string with the seed, the first sample, the ranges, every shared parameter and the

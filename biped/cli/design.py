@@ -26,7 +26,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--distance", required=True, metavar="D", help="foot travel to reach, m")
     parser.add_argument("--obstacle", default="0", metavar="H",
                         help="height of a thin wall half way, m, that the foot must clear (default 0: none)")
-    parser.add_argument("--limits", default="h1", help="the limit preset (biped.analysis.limits; default h1)")
+    parser.add_argument("--limits", default="paper_scale",
+                        help="the limit preset (biped.analysis.limits; default paper_scale: two H1 legs' motors on "
+                             "this project's body; h1: the Unitree H1's own)")
     bound = parser.add_mutually_exclusive_group()
     bound.add_argument("--simulations", type=count, metavar="N",
                        help=f"whole simulations of the search (default {SIMULATIONS}): a count, so that the answer "

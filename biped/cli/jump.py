@@ -43,8 +43,9 @@ def add_arguments(jump: argparse.ArgumentParser) -> None:
                                   ("--rise-time", 0.6, "over how long it rises, s")):
         jump.add_argument(option, default=None, metavar="NUMBER",
                           help=f"with --landing: {text} (default {default:g})")
-    jump.add_argument("--limits", default="h1",
-                      help="the limits the checks judge by, a preset of biped.analysis.limits (default h1)")
+    jump.add_argument("--limits", default="paper_scale",
+                      help="the limits the checks judge by, a preset of biped.analysis.limits (default paper_scale: "
+                           "two H1 legs' motors on this project's body; h1: the Unitree H1's own)")
 
     def one_line_error(message):  # argparse's usage block would hide the one line that matters
         jump.exit(2, f"{jump.prog}: error: {message}\n")
@@ -126,7 +127,7 @@ def jump_limits(args):
     from ..analysis.limits import preset
 
     try:
-        return preset(getattr(args, "limits", "h1"))
+        return preset(getattr(args, "limits", "paper_scale"))
     except ValueError as error:
         raise UsageError(f"--{error}") from None
 
@@ -136,7 +137,7 @@ def format_checks(record: dict, weight: float) -> str:
     error."""
     checks = record["checks"]
     flags = ("unilateral_contact", "friction_ok", "zmp_inside_support", "above_ground", "joint_limits_ok", "grf_ok",
-             "torque_ok", "speed_ok", "power_ok")
+             "torque_ok", "speed_ok", "power_ok", "ankle_range_ok")
     failed = [k for k in flags if k in checks and not checks[k]]
     lines = [f"checks                    {'ok' if checks['ok'] else 'FAIL: ' + ', '.join(failed)}",
              f"peak ground force         {checks['max_vertical_grf_averaged'] / weight:.2f} m g "

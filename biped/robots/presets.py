@@ -1,18 +1,16 @@
-"""The limits a lumped robot is judged by, from its own file: the data of an honest ``h1`` preset (issue 27,
-item 4; :mod:`biped.analysis.limits` keeps its presets until that item lands).
+"""The limits a lumped robot is judged by, from its own file: the data of the ``h1`` preset of
+:mod:`biped.analysis.limits` (issue 27, item 4), which a test holds to :func:`check_limits` of the lumped H1.
 
 From a :class:`~biped.robots.body.LumpedBody`: the joint ranges are the robot's hinge ranges as the checks'
 angles (:meth:`~biped.robots.body.LumpedBody.flexion_ranges`: ankle angle phi1 - phi0, knee flexion
 phi2 - phi1, hip flexion phi2 - phi3), the ankle's included; the torque limits are one leg's hinge torque
 (the smaller end of its range) times the number of legs the planar leg stands for. The MJCF gives no joint
 speeds: they, the landing force, its window, the friction and the ground tolerance come from ``base``
-(default ``PRESETS["h1"]``, whose speeds are the H1 URDF's, :mod:`biped.analysis.limits`), and each power
-limit is torque x speed / 4, as there (the peak power of a linear torque-speed line).
+(default ``PRESETS["paper_scale"]``, whose speeds are the H1 URDF's, :mod:`biped.analysis.limits`), and each
+power limit is torque x speed / 4, as there (the peak power of a linear torque-speed line).
 """
 
 from __future__ import annotations
-
-from dataclasses import fields
 
 from ..analysis.limits import PRESETS, CheckLimits
 from .body import LumpedBody
@@ -20,13 +18,13 @@ from .mapping import JOINTS, RobotModelError
 
 
 def limit_values(body: LumpedBody, base: CheckLimits | None = None) -> dict[str, float]:
-    """Every field of :class:`~biped.analysis.limits.CheckLimits` for ``body`` (module docstring), plus
-    ``ankle_min`` and ``ankle_max`` (rad, the ankle angle phi1 - phi0); rad, N m, rad/s, W.
+    """Every field of :class:`~biped.analysis.limits.CheckLimits` for ``body`` (module docstring), the ankle's
+    range ``ankle_min``, ``ankle_max`` (rad, the ankle angle phi1 - phi0) included; rad, N m, rad/s, W.
 
     Raises :class:`~biped.robots.mapping.RobotModelError` naming a joint without a range or a torque limit,
     or one no actuator turns both ways.
     """
-    values = (PRESETS["h1"] if base is None else base).as_dict()
+    values = (PRESETS["paper_scale"] if base is None else base).as_dict()
     ranges = body.flexion_ranges()
     for k, joint in enumerate(JOINTS):
         if ranges[joint] is None or body.torque_limit[k] is None:
@@ -41,9 +39,6 @@ def limit_values(body: LumpedBody, base: CheckLimits | None = None) -> dict[str,
     return values
 
 
-def check_limits(body: LumpedBody, base: CheckLimits | None = None) -> tuple[CheckLimits, tuple[float, float]]:
-    """:func:`limit_values` as a checked :class:`~biped.analysis.limits.CheckLimits` and the ankle range
-    (min, max), rad, which CheckLimits does not hold yet."""
-    values = limit_values(body, base)
-    names = {f.name for f in fields(CheckLimits)}
-    return CheckLimits(**{k: v for k, v in values.items() if k in names}), (values["ankle_min"], values["ankle_max"])
+def check_limits(body: LumpedBody, base: CheckLimits | None = None) -> CheckLimits:
+    """:func:`limit_values` as a checked :class:`~biped.analysis.limits.CheckLimits`."""
+    return CheckLimits(**limit_values(body, base))
