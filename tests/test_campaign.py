@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from biped.analysis.limits import PRESETS
+from biped.analysis.limits import PRESETS, CheckLimits
 from biped.engine.jump import simulate
 from biped.engine.landing import LandingPlan
 from biped.model.parameters import Parameters
@@ -44,11 +44,21 @@ def test_torques_saturate_and_the_floor_moves_at_takeoff(landing_jump):
 
 def test_a_trial_records_what_the_issue_asks(landing_jump):
     record = cp.trial(landing_jump, 3)
-    assert set(record) >= {"seed", "perturbation", "stands", "peak_vertical_grf_mg", "peak_torque"}
+    assert set(record) >= {"seed", "perturbation", "stands", "peak_vertical_grf_mg", "peak_torque", "safe", "margins",
+                           "marginal", "perturbed_plan"}
     assert record["perturbation"] == cp.perturbation(3) and isinstance(record["stands"], bool)
     assert np.isfinite(record["peak_vertical_grf_mg"]) and record["peak_vertical_grf_mg"] > 0
     h1 = PRESETS["h1"]
     assert record["peak_torque"]["knee"] <= h1.knee_torque * (1 + 1e-9)
+    # the one verdict: safe is stands, the force within max_grf and the saturation within its time
+    margins = record["margins"]
+    assert margins["force"] == pytest.approx(CheckLimits().max_grf - record["peak_vertical_grf_mg"], rel=1e-12)
+    assert record["safe"] == (record["stands"] and margins["force"] >= 0 and margins["saturation"] >= 0)
+    assert record["marginal"] == ((record["stands"], record["safe"])
+                                  != (record["perturbed_plan"]["stands"], record["perturbed_plan"]["safe"]))
+    assert "marginal" not in cp.trial(landing_jump, 3, stability=None)
+    with pytest.raises(ValueError, match="unmodelled"):  # the tracking replay has no joint damping
+        cp.trial(landing_jump, 3, unmodelled=cp.UNMODELLED)
 
 
 def test_closed_loop_replans_and_stands_nominally(landing_jump):
@@ -375,3 +385,50 @@ def test_a_landings_peak_force_is_the_largest_window_mean_after_touchdown_in_wei
     assert peak == pytest.approx(averaged_peak(run.t[w], run.grf[w, 1], 0.005) / weight, rel=1e-12)
     assert np.mean(run.grf[w, 1]) / weight <= peak <= np.max(run.grf[w, 1]) / weight
     assert landed.peak_vertical_grf_mg(0.0) == pytest.approx(np.max(run.grf[w, 1]) / weight, rel=1e-12)
+
+
+def test_the_soft_landings_parts_are_what_their_docstrings_say(landing_jump):
+    """soft_landing: the contact gains' schedule (kp x s, kd x sqrt s, s from the factor to 1), the
+    admittance's drop driven by the force above its limit only, the drop of a foot that touched early, the
+    approach's lift, and lowered_reference putting the CoM that much lower over the ankle."""
+    from biped.mujoco.closed_loop import ClosedLoopOptions
+    from biped.mujoco.gains import CLOSED_LOOP_TRACKING as G
+    from biped.mujoco.placement import com_over_ankle, lowered_reference
+    from biped.mujoco.plan import plan_arrays
+    from biped.mujoco.soft_landing import Admittance, approach_lift, contact_gains, touched_drop
+
+    soft = contact_gains(G, 0.25, 0.0, 0.1)
+    assert np.allclose(soft.kp_support, np.array(G.kp_support) * 0.25) and np.allclose(soft.kd_support, np.array(G.kd_support) * 0.5)
+    assert soft.kp_flight[0] == G.kp_flight[0] and soft.kp_flight[1] == G.kp_flight[1] * 0.25  # the foot's levelling kept
+    assert np.allclose(contact_gains(G, 0.25, 0.05, 0.1).kp_support, np.array(G.kp_support) * 0.625)
+    assert contact_gains(G, 0.25, 0.2, 0.1) is G and contact_gains(G, 1.0, 0.0, 0.1) is G
+    a = Admittance(1000.0, 30.0, 10.0)
+    assert a(900.0, 1e-3) == (0.0, 0.0)  # below the limit: nothing
+    drop, rate = a(1300.0, 1e-3)
+    assert rate == pytest.approx(300.0 / 30.0 * 1e-3) and drop == pytest.approx(rate * 1e-3)
+    for bad in ({"force_limit": 0.5}, {"contact_stiffness": 0.0}, {"contact_time": -1.0}, {"admittance_frequency": 0.0},
+                {"approach_speed": -0.3}, {"contact_return": np.nan}):
+        with pytest.raises(ValueError, match=next(iter(bad))):
+            ClosedLoopOptions(**bad)
+    from biped.mujoco.closed_loop import closed_loop_landing
+
+    with pytest.raises(TypeError, match="floor_shfit"):  # a misspelled perturbation or option is refused by name
+        closed_loop_landing(landing_jump, None, floor_shfit=0.01)
+    arrays = plan_arrays(landing_jump)
+    end = float(landing_jump.t[landing_jump.touchdown_index])
+    before = end - 0.02
+    h = float(np.interp(before, arrays[0], arrays[1][:, 1]))
+    assert touched_drop(arrays, h, before, 8.0)[0] == pytest.approx(0.0, abs=1e-12)  # it touched just now
+    assert touched_drop(arrays, h, end, 8.0)[0] == pytest.approx(h - arrays[1][landing_jump.touchdown_index, 1])
+    reached = h - arrays[1][landing_jump.touchdown_index, 1]  # returned to the plan, critically damped
+    assert touched_drop(arrays, h, end + 1.0, 8.0)[0] == pytest.approx(reached * 9.0 * np.exp(-8.0), rel=1e-9)
+    lift, _ = approach_lift(arrays, end - 1e-3, 0.3)
+    assert lift == pytest.approx(max(0.0, 0.3e-3 - float(np.interp(end - 1e-3, arrays[0], arrays[1][:, 1]))), abs=1e-12)
+    assert approach_lift(arrays, end + 0.01, 0.3) == (0.0, 0.0)
+    p = landing_jump.params
+    reference = arrays[1][landing_jump.touchdown_index + 5]
+    for drop in (0.0, 0.01, -0.005):
+        low = lowered_reference(reference, drop, p)
+        shift = com_over_ankle(low, np.zeros(6), p)[0] - com_over_ankle(reference, np.zeros(6), p)[0]
+        assert np.allclose(shift, [0.0, -drop], atol=1e-12)
+        assert np.sum(low[2:6]) == pytest.approx(np.sum(reference[2:6]), abs=1e-12) and low[2] == reference[2]

@@ -64,9 +64,15 @@ def test_a_perturbation_is_a_checked_value():
     q0[[5, 8, 11]] = (1.0, 2.0, 1.5)
     start = world.start(q0)
     assert np.allclose(np.cumsum(start[2:6])[1:], (1.01, 2.0, 1.49))
+    unknown = sim.Perturbation(joint_damping=(0.5, 1.0, 2.0), armature=(0.01, 0.02, 0.03)).robot(p).model
+    assert np.array_equal(unknown.dof_damping, [0, 0, 0, 0.5, 1.0, 2.0])  # the hinges' dofs, not the root's
+    assert np.array_equal(unknown.dof_armature, [0, 0, 0, 0.01, 0.02, 0.03])
+    assert not np.any(world.robot(p).model.dof_damping) and not np.any(world.robot(p).model.dof_armature)
     for bad, name in (({"torso_mass_factor": 0.0}, "torso_mass_factor"), ({"delay": -1e-3}, "delay"),
                       ({"delay": np.nan}, "delay"), ({"floor_shift": 0.6}, "floor_shift"), ({"mu": -1.0}, "mu"),
-                      ({"initial_angle_error": (0.1, 0.2)}, "initial_angle_error")):
+                      ({"initial_angle_error": (0.1, 0.2)}, "initial_angle_error"),
+                      ({"joint_damping": (1.0, -0.1, 0.0)}, "joint_damping"), ({"joint_damping": 1.0}, "joint_damping"),
+                      ({"armature": (0.0, np.inf, 0.0)}, "armature"), ({"armature": (0.1, 0.1)}, "armature")):
         with pytest.raises(ValueError, match=name):
             sim.Perturbation(**bad)
 

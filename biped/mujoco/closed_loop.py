@@ -59,12 +59,19 @@ loop. The robot's fall or standing is judged from MuJoCo's state by :func:`biped
   its slow final approach is pressed down the last millimetres by the plan's flight (starting the plan's
   landing at the early touchdown instead leaves the CoM behind the foot; docs/optimal.md).
 
-What each part gives is measured in docs/safe-jump.md and docs/optimal.md.
+**Options for the landing against the measured floor** (:class:`ClosedLoopOptions`, off by default, without
+a plan; :mod:`biped.mujoco.soft_landing`): the landing started at the measured touchdown
+(``touchdown_from_contact``), the joints softened at contact (``contact_stiffness``), the measured floor
+force above a limit yielding the CoM's reference (``force_limit``, an admittance), the landing re-planned
+from the measured touchdown state (``replan_landing``), a foot that touches early kept on the floor
+(``contact_reference``) and the foot's last approach slowed (``approach_speed``).
+
+What each part gives is measured in docs/safe-jump.md, docs/optimal.md and docs/mujoco.md.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, fields, replace
 
 import numpy as np
 
@@ -77,9 +84,11 @@ from ..model.momentum import centroidal_angular_momentum
 from .balance import BALANCE, COP_MARGIN, ankle_torque_bound, capture_offset
 from .gains import CLOSED_LOOP_TRACKING, HOLD, Gains
 from .mjcf import build, generalized
-from .placement import flight_time_scale, placement_reference, rescaled_flight
+from .placement import com_over_ankle, flight_time_scale, placement_reference, rescaled_flight
 from .plan import interpolate, plan_arrays
 from .replay import HOLD_TIME
+from .soft_landing import (Admittance, LandingOffset, approach_lift, contact_gains, landing_from, lowered,
+                           touchdown_height, touched_drop)
 from .sim import HOLD_STEP, LIFT_HEIGHT, Command, Observation, Perturbation, run, start_on_plan, static_torques
 from .verdict import Landing, judge
 from .weighing import estimated_parameters, weigh
@@ -99,6 +108,25 @@ class ClosedLoopOptions:
     rescale_flight : without a plan, the flight's clock scaled to the measured takeoff (False: the plan's).
     cop_margin : m, the ankle's torque bound with the foot flat on the floor (None: the preset's limit
         only; part 5).
+    touchdown_from_contact : without a plan, the landing starts at the measured touchdown, not on the plan's
+        clock: an early contact skips the rest of the flight, a late one holds the flight's last posture
+        until the foot touches (:mod:`biped.mujoco.soft_landing`).
+    contact_stiffness : the joints' support gains times this at the measured touchdown (kd times its square
+        root), back to the full gains linearly over ``contact_time`` s (1: no schedule).
+    force_limit : m g, the measured vertical floor force above this lowers the landing's CoM reference (an
+        admittance of natural frequency ``admittance_frequency`` rad/s); None: none.
+    replan_landing : without a plan, the landing re-planned from the measured touchdown: the plan's landing
+        started then (an early touchdown) or continued on its clock (a late one), its CoM height over the
+        ankle offset by the measured error at touchdown (height and rate), the offset returned to the plan
+        critically damped at ``contact_return`` rad/s (:class:`biped.mujoco.soft_landing.LandingOffset`).
+    contact_reference : without a plan, from the measured touchdown the CoM's reference over the ankle is
+        lowered by the plan's foot height where the foot touched less its height now, then returned to
+        the plan's from the plan's touchdown on at ``contact_return`` rad/s (critically damped): a foot that
+        touches early stays on the floor instead of being lifted by the rest of the planned flight
+        (:func:`biped.mujoco.soft_landing.touched_drop`); and before a late touchdown the landing's ankle
+        torque, which assumes the floor's push and tips the foot in the air, is left out.
+    approach_speed : m/s, without a plan, the foot is held over the plan's in the flight's last approach so
+        that it comes down to the plan's touchdown no faster than this (None: the plan's approach).
     """
 
     feedback: Gains = CLOSED_LOOP_TRACKING
@@ -110,6 +138,29 @@ class ClosedLoopOptions:
     place_foot: bool = True
     rescale_flight: bool = True
     cop_margin: float | None = COP_MARGIN
+    touchdown_from_contact: bool = False
+    contact_stiffness: float = 1.0
+    contact_time: float = 0.1
+    force_limit: float | None = None
+    admittance_frequency: float = 10.0
+    contact_reference: bool = False
+    contact_return: float = 8.0
+    replan_landing: bool = False
+    approach_speed: float | None = None  # m/s (:func:`biped.mujoco.soft_landing.approach_lift`)
+
+    def __post_init__(self):
+        if not (np.isfinite(self.contact_stiffness) and 0 < self.contact_stiffness <= 1):
+            raise ValueError(f"contact_stiffness: {self.contact_stiffness!r} must be in (0, 1]")
+        if not (np.isfinite(self.contact_time) and self.contact_time >= 0):
+            raise ValueError(f"contact_time: {self.contact_time!r} s must be a non-negative number")
+        if self.force_limit is not None and not (np.isfinite(self.force_limit) and self.force_limit > 1):
+            raise ValueError(f"force_limit: {self.force_limit!r} must be more than the weight, 1 m g")
+        if not (np.isfinite(self.admittance_frequency) and self.admittance_frequency > 0):
+            raise ValueError(f"admittance_frequency: {self.admittance_frequency!r} rad/s must be positive")
+        for name in ("contact_return", "approach_speed"):
+            value = getattr(self, name)
+            if value is not None and not (np.isfinite(value) and value > 0):
+                raise ValueError(f"{name}: {value!r} must be a positive number")
 
 
 def _compose(params, gap, parts, landing_info=None) -> Trajectory:
@@ -156,6 +207,11 @@ class ClosedLoop:
         self.earliest_touchdown = 0.5 * float(trajectory.t[trajectory.takeoff_index] + trajectory.t[trajectory.touchdown_index])
         self.k, self.lifted, self.landed_at, self.stage = 0, False, None, "plan"
         self.final = self.hold_ff = self.hold_until = None
+        self.touched, self.touched_height, self.last_step = None, 0.0, trajectory.params.dt  # s, m, s
+        self.offset = None  # replan_landing's LandingOffset, from the measured touchdown
+        weight = plan_params.total_mass * plan_params.g
+        self.admittance = (None if options.force_limit is None
+                           else Admittance(options.force_limit * weight, plan_params.total_mass, options.admittance_frequency))
 
     def __call__(self, t: float, seen: Observation) -> Command:
         q, qd, contacts = seen.q, seen.qd, seen.contacts
@@ -226,8 +282,15 @@ class ClosedLoop:
             keep = np.arange(len(arrays[0])) >= trajectory.touchdown_index
             shift = t - float(arrays[0][trajectory.touchdown_index])
             self.arrays = (arrays[0][keep] + shift, *(a[keep] for a in arrays[1:]))
-        # without a plan the landing keeps the plan's clock (module docstring)
-        self.stage = "landing"
+        elif self.options.touchdown_from_contact or self.options.replan_landing:
+            if self.options.touchdown_from_contact and t < self.arrays[0][int(np.flatnonzero(self.arrays[4] == FLIGHT)[-1])]:
+                self.arrays = landing_from(self.arrays, t)
+            if self.options.replan_landing:
+                self.offset = self._measured_offset(t, q, qd)
+        # without a plan the landing keeps the plan's clock (module docstring), unless touchdown_from_contact
+        self.stage, self.touched = "landing", t
+        if self.options.contact_reference and self.plan is None:
+            self.touched_height = touchdown_height(self.arrays, t)
 
     def _enter_hold(self, t: float) -> tuple:
         """The hold's start: the final posture, its static torques on the controller's model; the servos'
@@ -262,33 +325,77 @@ class ClosedLoop:
 
     def _track(self, t: float, seen: Observation, after) -> Command:
         """Feed-forward of the plan being followed at this time (its last sample past its end) plus PD on
-        its joint angles, the balance lean on the ankle."""
+        its joint angles, the balance lean on the ankle; from the measured touchdown the gains and the
+        reference of :mod:`biped.mujoco.soft_landing`, where the options ask for them."""
         t_plan, qpos_plan, qvel_plan, tau_plan, phase_plan, _ = self.arrays
         in_plan = len(after) > 0
         j = max(0, int(after[0]) - 1) if in_plan else len(t_plan) - 1
+        waiting = self._waiting(j)
+        if waiting is not None:  # touchdown_from_contact: the flight's last posture until the foot touches
+            j, after, in_plan = waiting, (), False
         lean = self._lean(seen, j)
         step = float(t_plan[after[0]] - t) if in_plan else self.params.dt
         mid = t + step / 2
-        ff = interpolate(t_plan, tau_plan, phase_plan, [mid])[0] if in_plan else tau_plan[-1]
-        reference = qpos_plan[j].copy()
+        ff = interpolate(t_plan, tau_plan, phase_plan, [mid])[0] if in_plan else tau_plan[len(t_plan) - 1 if waiting is None else j]
+        reference, rate = qpos_plan[j].copy(), qvel_plan[j]
         d, touching = seen.data, seen.contacts.foot
         if self.options.place_foot and self.plan is None and self.stage == "flight" and not touching and phase_plan[j] == FLIGHT:
             reference = placement_reference(reference, d.qpos, self.plan_params)
+        if (self.options.contact_reference and self.plan is None and self.stage == "flight" and not touching
+                and phase_plan[j] == LANDING):  # a late floor: the landing's ankle torque would tip the foot in the air
+            ff = np.array([0.0, ff[1], ff[2]])
+        if self.options.approach_speed is not None and self.plan is None and self.stage == "flight" and not touching:
+            reference, rate = lowered(reference, rate, *approach_lift(self.arrays, t, self.options.approach_speed),
+                                       self.plan_params)
+        feedback = self.options.feedback
+        if self.touched is not None and self.stage == "landing":
+            feedback = contact_gains(feedback, self.options.contact_stiffness, t - self.touched, self.options.contact_time)
+            reference, rate = self._landing_reference(t, seen, reference, rate)
+        self.last_step = step
         reference[3] += lean
-        command = ff + self.options.feedback.torques(reference, qvel_plan[j], d.qpos, d.qvel, flight=not seen.contacts.flat)
+        command = ff + feedback.torques(reference, rate, d.qpos, d.qvel, flight=not seen.contacts.flat)
         return Command(command, step, t + step, float(np.sum(qpos_plan[j, 2:6])), bound=self._ankle_bound(seen))
+
+    def _landing_reference(self, t: float, seen: Observation, reference, rate):
+        """From the measured touchdown, the reference and its rate with the CoM over the ankle lowered as
+        the options ask: by where the foot touched (``contact_reference``), by the re-planned landing's
+        offset (``replan_landing``) and by the admittance (``force_limit``)."""
+        if self.options.contact_reference and self.plan is None:
+            drop = touched_drop(self.arrays, self.touched_height, t, self.options.contact_return)
+            if drop != (0.0, 0.0):
+                reference, rate = lowered(reference, rate, *drop, self.plan_params)
+        if self.offset is not None:
+            reference, rate = lowered(reference, rate, *self.offset.drop(t - self.touched), self.plan_params)
+        if self.admittance is not None:
+            reference, rate = lowered(reference, rate, *self.admittance(seen.contacts.grf[1], self.last_step),
+                                      self.plan_params)
+        return reference, rate
+
+    def _waiting(self, j: int):
+        """With ``touchdown_from_contact`` and no plan, the flight's last sample while the foot has not
+        touched down past the plan's touchdown time; else None."""
+        if not (self.options.touchdown_from_contact and self.plan is None and self.stage == "flight"):
+            return None
+        flight = np.flatnonzero(self.arrays[4] == FLIGHT)
+        return int(flight[-1]) if len(flight) and j >= flight[-1] else None
+
+    def _measured_offset(self, t: float, q, qd) -> LandingOffset:
+        """The measured CoM height over the ankle and its rate against the plan's at ``t`` (part of
+        ``replan_landing``)."""
+        times, qpos, qvel = self.arrays[0], self.arrays[1], self.arrays[2]
+        j = min(max(int(np.searchsorted(times, t + 1e-12)), 0), len(times) - 1)  # the landing's sample now
+        planned, planned_rate = com_over_ankle(qpos[j], qvel[j], self.plan_params)
+        now, now_rate = com_over_ankle(generalized(q)[0], generalized(qd)[0], self.plan_params)
+        return LandingOffset(now[1] - planned[1], now_rate[1] - planned_rate[1], self.options.contact_return)
 
 
 def closed_loop_landing(trajectory: Trajectory, plan: LandingPlan | None, *, torque_limit=None,
-                        feedback: Gains = CLOSED_LOOP_TRACKING,
-                        hold_time: float = HOLD_TIME, hold: Gains = HOLD, torso_mass_factor: float = 1.0,
-                        initial_angle_error=(0.0, 0.0, 0.0), delay: float = 0.0, mu: float | None = None,
-                        floor_shift: float = 0.0, balance: float = BALANCE, weighed: bool = True,
-                        measured_momentum: bool = True, place_foot: bool = True,
-                        rescale_flight: bool = True, cop_margin: float | None = COP_MARGIN) -> tuple[Landing, dict]:
+                        options: ClosedLoopOptions | None = None, **keywords) -> tuple[Landing, dict]:
     """The jump ``trajectory`` (a landing-aware one, planned with ``plan``) in MuJoCo with the closed loop
-    of the module docstring, under the perturbations given (a :class:`biped.mujoco.sim.Perturbation`'s
-    fields); ``feedback`` ... ``cop_margin``: the :class:`ClosedLoopOptions`.
+    of the module docstring. ``keywords``: the world's perturbations (the fields of a
+    :class:`biped.mujoco.sim.Perturbation`) and the controller's options (the fields of
+    :class:`ClosedLoopOptions`, each replacing that of ``options``; ``options`` None: the defaults); a
+    keyword that is neither is refused (TypeError, naming it).
 
     ``plan`` None: a jump with no landing plan to re-plan by (the collocation's optimum,
     :mod:`biped.analysis.collocation`): the flight is the jump's own, with the foot placed against the
@@ -306,11 +413,14 @@ def closed_loop_landing(trajectory: Trajectory, plan: LandingPlan | None, *, tor
     re-planned flight keeps) and ``flight_time_scale`` (without a plan: the scale of the flight's clock,
     :func:`biped.mujoco.placement.flight_time_scale`; None where it was not scaled).
     """
-    world = Perturbation(torso_mass_factor=torso_mass_factor, initial_angle_error=initial_angle_error, delay=delay,
-                         mu=mu, floor_shift=floor_shift)
-    options = ClosedLoopOptions(feedback=feedback, hold_time=hold_time, hold=hold, balance=balance, weighed=weighed,
-                                measured_momentum=measured_momentum, place_foot=place_foot,
-                                rescale_flight=rescale_flight, cop_margin=cop_margin)
+    world_keys, option_keys = {f.name for f in fields(Perturbation)}, {f.name for f in fields(ClosedLoopOptions)}
+    unknown = sorted(set(keywords) - world_keys - option_keys)
+    if unknown:
+        raise TypeError(f"closed_loop_landing: no keyword {', '.join(unknown)} (a Perturbation's or ClosedLoopOptions' field)")
+    world = Perturbation(**{k: v for k, v in keywords.items() if k in world_keys})
+    options = replace(ClosedLoopOptions() if options is None else options,
+                      **{k: v for k, v in keywords.items() if k in option_keys})
+    mu = world.mu
     params = trajectory.params
     robot = world.robot(params)
     d = robot.data()
@@ -319,7 +429,7 @@ def closed_loop_landing(trajectory: Trajectory, plan: LandingPlan | None, *, tor
     controller = build(plan_params, **({} if mu is None else {"mu": mu}))  # its static torques: the model's
     resting = static_torques(controller, start)
     loop = ClosedLoop(trajectory, plan, plan_params, controller, resting, options, info)
-    start_on_plan(robot, d, trajectory, start, loop.arrays[3], resting, delay)
+    start_on_plan(robot, d, trajectory, start, loop.arrays[3], resting, world.delay)
     shift_at = 0.5 * float(trajectory.q[trajectory.touchdown_index, 0])
     replay = run(robot, d, loop, perturbation=world, shift_at=shift_at, torque_limit=torque_limit,
                  until=float(trajectory.t[-1]) + 5.0)  # never touched down: stop

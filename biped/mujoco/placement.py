@@ -59,12 +59,47 @@ def placement_reference(reference, qpos, params) -> np.ndarray:
     planned pitch, and the torso takes up the rotation (in flight :data:`biped.mujoco.gains.CLOSED_LOOP_TRACKING`
     levels the foot by its own pitch). Where the arm cannot reach, the plan's reference is returned
     unchanged."""
-    plan_phi = np.cumsum(reference[2:6])
     now_phi = np.cumsum(qpos[2:6])
+    return _leg_to(reference, _com_from_ankle(reference, params), now_phi[3], params)
+
+
+def lowered_reference(reference, drop: float, params) -> np.ndarray:
+    """The joint reference (MuJoCo's qpos, (6,)) of the plan's sample ``reference`` with the CoM ``drop`` m
+    lower over the ankle (negative: higher), the foot and the torso's angle the plan's: shank and thigh
+    solved in closed form as in :func:`placement_reference`. The admittance of
+    :mod:`biped.mujoco.soft_landing` yields the landing's CoM by it. Out of reach: the plan's reference."""
+    target = _com_from_ankle(reference, params) - np.array([0.0, drop])
+    return _leg_to(reference, target, float(np.sum(reference[2:6])), params)
+
+
+def _com_from_ankle(reference, params) -> np.ndarray:
+    """The CoM seen from the ankle, m (2,), of a joint reference: A1 u(phi1) + A2 u(phi2) + A3 u(phi3)."""
+    phi = np.cumsum(reference[2:6])
     A = com_chain(params)
-    u = lambda a: np.array([np.cos(a), np.sin(a)])  # noqa: E731
-    target = A[0] * u(plan_phi[1]) + A[1] * u(plan_phi[2]) + A[2] * u(plan_phi[3])
-    w = target - A[2] * u(now_phi[3])
+    return A[0] * _u(phi[1]) + A[1] * _u(phi[2]) + A[2] * _u(phi[3])
+
+
+def com_over_ankle(qpos, qvel, params) -> tuple[np.ndarray, np.ndarray]:
+    """The CoM seen from the ankle (m, (2,)) and its rate (m/s, (2,)) of MuJoCo's qpos and qvel (6,):
+    sum_j A_j u(phi_j) and sum_j A_j phi_j' u'(phi_j) (:func:`biped.model.kinematics.com_chain`)."""
+    phi, rates = np.cumsum(qpos[2:6])[1:], np.cumsum(qvel[2:6])[1:]
+    A = com_chain(params)
+    offset = sum(A[j] * _u(phi[j]) for j in range(3))
+    rate = sum(A[j] * rates[j] * np.array([-np.sin(phi[j]), np.cos(phi[j])]) for j in range(3))
+    return offset, rate
+
+
+def _u(a):
+    return np.array([np.cos(a), np.sin(a)])
+
+
+def _leg_to(reference, target, torso: float, params) -> np.ndarray:
+    """The joint reference with the plan's foot pitch, the torso at ``torso`` (rad) and shank and thigh
+    that put the CoM at ``target`` (m, seen from the ankle) on the plan's branch of the knee; the plan's
+    reference where the two-link arm cannot reach."""
+    plan_phi = np.cumsum(reference[2:6])
+    A = com_chain(params)
+    w = target - A[2] * _u(torso)
     c = (w @ w - A[0] ** 2 - A[1] ** 2) / (2 * A[0] * A[1])
     if not abs(c) <= 1:
         return np.asarray(reference, dtype=float)
@@ -74,5 +109,5 @@ def placement_reference(reference, qpos, params) -> np.ndarray:
     thigh = shank + bend
     thigh += 2 * np.pi * np.round((plan_phi[2] - thigh) / (2 * np.pi))
     out = np.array(reference, dtype=float)
-    out[3], out[4], out[5] = shank - plan_phi[0], thigh - shank, now_phi[3] - thigh
+    out[3], out[4], out[5] = shank - plan_phi[0], thigh - shank, torso - thigh
     return out

@@ -57,6 +57,10 @@ class Perturbation:
     floor_shift : m (|floor_shift| < 0.5), the floor moves up by this much once the foot is half way to its
         planned landing place, in the air: a landing floor higher (> 0) or lower (< 0) than the takeoff
         floor, so the foot touches down early or late against the plan.
+    joint_damping : (3,) N m s/rad (>= 0), viscous friction in the ankle, knee and hip (MuJoCo's
+        ``dof_damping``; the model has none).
+    armature : (3,) kg m^2 (>= 0), the rotors' reflected inertia at the ankle, knee and hip (MuJoCo's
+        ``dof_armature``; the model has none).
     """
 
     torso_mass_factor: float = 1.0
@@ -64,6 +68,8 @@ class Perturbation:
     delay: float = 0.0
     mu: float | None = None
     floor_shift: float = 0.0
+    joint_damping: tuple = (0.0, 0.0, 0.0)
+    armature: tuple = (0.0, 0.0, 0.0)
 
     def __post_init__(self):
         if not (np.isfinite(self.torso_mass_factor) and self.torso_mass_factor > 0):
@@ -77,6 +83,10 @@ class Perturbation:
         error = np.asarray(self.initial_angle_error, dtype=float)
         if error.shape != (3,) or not np.all(np.isfinite(error)):
             raise ValueError(f"initial_angle_error: {self.initial_angle_error!r} must be three finite angles, rad")
+        for name, unit in (("joint_damping", "N m s/rad"), ("armature", "kg m^2")):
+            value = np.asarray(getattr(self, name), dtype=float)
+            if value.shape != (3,) or not np.all(np.isfinite(value) & (value >= 0)):
+                raise ValueError(f"{name}: {getattr(self, name)!r} must be three non-negative numbers, {unit}")
 
     def model_params(self, params):
         """The world's Parameters: ``params`` with the torso's mass and inertia scaled."""
@@ -84,8 +94,13 @@ class Perturbation:
         return params.replace(m3=params.m3 * f, I3=params.I3 * f)
 
     def robot(self, params) -> Robot:
-        """The world's MuJoCo model (:func:`biped.mujoco.mjcf.build`) of the plan's ``params``."""
-        return build(self.model_params(params), **({} if self.mu is None else {"mu": self.mu}))
+        """The world's MuJoCo model (:func:`biped.mujoco.mjcf.build`) of the plan's ``params``, with the
+        joints' damping and armature."""
+        robot = build(self.model_params(params), **({} if self.mu is None else {"mu": self.mu}))
+        joints = slice(3, 6)  # the hinges' dofs after the root's x, z and pitch
+        robot.model.dof_damping[joints] = np.asarray(self.joint_damping, dtype=float)
+        robot.model.dof_armature[joints] = np.asarray(self.armature, dtype=float)
+        return robot
 
     def start(self, q0) -> np.ndarray:
         """MuJoCo's start qpos (6,) from the plan's first body coordinates ``q0`` (12,), angle errors added."""

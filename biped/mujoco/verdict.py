@@ -1,7 +1,10 @@
-"""Whether a MuJoCo run stands, read from MuJoCo's state: the fall and posture checks and the landing force.
+"""Whether a MuJoCo run stands and whether it is safe, read from MuJoCo's state.
 
-:func:`judge` is the one verdict of every replay, closed loop and campaign trial. Times in s, lengths in
-m, angles in rad, forces in N, torques in N m.
+:func:`judge` is the one verdict of every replay, closed loop and campaign trial: it stands or it falls
+(the fall and posture checks). :func:`safety` is the one verdict of every campaign trial on top of it:
+*safe* when it stands, lands within the limit preset's force (``max_grf`` over ``grf_window``) and holds
+no joint at its torque limit longer than :data:`SATURATION_TIME`, each of the three with its margin
+(:class:`Safety`). Times in s, lengths in m, angles in rad, forces in N, torques in N m.
 """
 
 from __future__ import annotations
@@ -12,6 +15,7 @@ import numpy as np
 
 from ..analysis.checks import averaged_peak
 from ..analysis.inverse_dynamics import JOINTS
+from ..analysis.limits import CheckLimits
 from .sim import Replay
 
 #: The robot has fallen once its torso has pitched this far from the torso angle the controller was
@@ -19,6 +23,12 @@ from .sim import Replay
 FALL_PITCH = 0.5
 #: Standing at the end: CoM speed below this, m/s, with the CoM over the foot.
 REST_SPEED = 0.05
+#: s: the longest a joint may stay at its torque limit at a stretch in a safe trial (:func:`safety`). A few
+#: ms at the limit is the feedback clipped through the impact of touchdown; longer, and the joint no longer
+#: does what the controller asks while the landing is being absorbed (four times the force's 5 ms window).
+SATURATION_TIME = 0.02
+#: A joint torque within this fraction of its limit counts as at the limit (the loop clips it exactly).
+AT_LIMIT = 1e-6
 
 
 @dataclass(frozen=True, eq=False)
@@ -126,3 +136,78 @@ def judge(run: Replay, touchdown: int | None) -> Landing:
     stands = (touchdown is not None and fall is None and run.diverged_at is None and run.held
               and bool(run.foot_contact[end]) and over_foot and at_rest)
     return Landing(run=run, touchdown=touchdown, fall=fall, stands=bool(stands))
+
+
+@dataclass(frozen=True)
+class Safety:
+    """A trial's safety verdict (:func:`safety`) and its margins; a margin is >= 0 where its part passes.
+
+    stands : bool, :func:`judge`'s verdict.  support_margin : m, the CoM's distance inside the foot's nearer
+    end at the run's last sample, l0 / 2 - |x_com - x_foot| (the rest judge reads), None for an empty run.
+    tilt_margin : rad, :data:`FALL_PITCH` less the torso's largest pitch from the angle the controller
+    steered to, from touchdown to the end (None for an empty run).
+    landing_force : m g, the largest ``grf_window`` mean of the vertical floor force after touchdown
+    (:meth:`Landing.peak_vertical_grf_mg`).  force_margin : m g, ``max_grf`` less it (both None for an
+    empty run: it blew up at its first sample).
+    longest_saturation : s, the longest stretch any joint spent at its torque limit (:data:`AT_LIMIT`).
+    saturation_margin : s, the allowed time (:data:`SATURATION_TIME`) less it.
+    """
+
+    stands: bool
+    support_margin: float | None
+    tilt_margin: float | None
+    landing_force: float | None
+    force_margin: float | None
+    longest_saturation: float
+    saturation_margin: float
+
+    @property
+    def safe(self) -> bool:
+        """It stands, lands within the force limit and saturates no joint for longer than allowed."""
+        return bool(self.stands and self.force_margin is not None and self.force_margin >= 0
+                    and self.saturation_margin >= 0)
+
+    def record(self) -> dict:
+        """``safe``, ``landing_force_mg`` (m g), ``longest_saturation`` (s) and ``margins``: ``support`` (m),
+        ``tilt`` (rad), ``force`` (m g), ``saturation`` (s); plain values."""
+        return {"safe": self.safe, "landing_force_mg": self.landing_force,
+                "longest_saturation": self.longest_saturation,
+                "margins": {"support": self.support_margin, "tilt": self.tilt_margin, "force": self.force_margin,
+                            "saturation": self.saturation_margin}}
+
+
+def longest_saturation(run: Replay, torque_limit) -> float:
+    """The longest time, s, any joint spent at a stretch at its limit ``torque_limit`` (3,) N m: the sum of
+    the steps after consecutive samples with |torque| >= (1 - :data:`AT_LIMIT`) x the limit."""
+    if len(run.t) == 0:
+        return 0.0
+    steps = np.append(np.diff(run.t), 0.0)
+    at = np.abs(run.torque) >= (1 - AT_LIMIT) * np.asarray(torque_limit, dtype=float)
+    longest = 0.0
+    for j in range(at.shape[1]):
+        stretch = 0.0
+        for step, on in zip(steps, at[:, j]):
+            stretch = stretch + step if on else 0.0
+            longest = max(longest, stretch)
+    return float(longest)
+
+
+def safety(landed: Landing, limits: CheckLimits = CheckLimits(), torque_limit=None,
+           saturation_time: float = SATURATION_TIME) -> Safety:
+    """The one safety verdict of a trial (module docstring): ``landed`` (:func:`judge`'s) against the
+    preset ``limits`` (``max_grf`` m g over ``grf_window`` s; the joint torques, unless ``torque_limit``
+    (3,) N m is given) and ``saturation_time`` (s)."""
+    run = landed.run
+    limit = np.array([getattr(limits, f"{j}_torque") for j in JOINTS]) if torque_limit is None else torque_limit
+    saturated = longest_saturation(run, limit)
+    support = tilt = force = None
+    if len(run.t):
+        end = len(run.t) - 1
+        support = float(run.params.l0 / 2 - abs(run.com[end, 0] - run.q[end, 0]))
+        reference = run.planned_torso if run.planned_torso is not None else run.q[min(run.plan_end, end), 11]
+        w = slice(landed.touchdown if landed.touchdown is not None else 0, None)
+        tilt = float(FALL_PITCH - np.max(np.abs(run.q[w, 11] - (reference[w] if np.ndim(reference) else reference))))
+        force = float(landed.peak_vertical_grf_mg(limits.grf_window))
+    return Safety(stands=bool(landed.stands), support_margin=support, tilt_margin=tilt, landing_force=force,
+                  force_margin=None if force is None else float(limits.max_grf - force), longest_saturation=saturated,
+                  saturation_margin=float(saturation_time - saturated))
