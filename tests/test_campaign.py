@@ -31,7 +31,7 @@ def landing_jump():
 
 
 def test_torques_saturate_and_the_floor_moves_at_takeoff(landing_jump):
-    limit = np.array([PRESETS["h1"].ankle_torque, 200.0, 150.0])
+    limit = np.array([PRESETS["paper_scale"].ankle_torque, 200.0, 150.0])
     run = replay(landing_jump, feedback=None, torque_limit=limit, floor_shift=0.02)
     assert np.all(np.abs(run.torque) <= limit * (1 + 1e-9))
     free = replay(landing_jump, feedback=None)
@@ -48,8 +48,8 @@ def test_a_trial_records_what_the_issue_asks(landing_jump):
                            "marginal", "perturbed_plan"}
     assert record["perturbation"] == cp.perturbation(3) and isinstance(record["stands"], bool)
     assert np.isfinite(record["peak_vertical_grf_mg"]) and record["peak_vertical_grf_mg"] > 0
-    h1 = PRESETS["h1"]
-    assert record["peak_torque"]["knee"] <= h1.knee_torque * (1 + 1e-9)
+    limits = PRESETS["paper_scale"]
+    assert record["peak_torque"]["knee"] <= limits.knee_torque * (1 + 1e-9)
     # the one verdict: safe is stands, the force within max_grf and the saturation within its time
     margins = record["margins"]
     assert margins["force"] == pytest.approx(CheckLimits().max_grf - record["peak_vertical_grf_mg"], rel=1e-12)

@@ -20,7 +20,7 @@ def _standing_run(n=400, dt=1e-3, force_mg=1.0, saturated=()):
     q = np.zeros((n, 12))
     q[:, 11] = 1.4
     torque = np.zeros((n, 3))
-    torque[list(saturated), 1] = -PRESETS["h1"].knee_torque
+    torque[list(saturated), 1] = -PRESETS["paper_scale"].knee_torque
     grf = np.zeros((n, 2))
     grf[:, 1] = force_mg * p.total_mass * p.g
     run = Replay(t=np.arange(n) * dt, q=q, qd=np.zeros((n, 12)), torque=torque, grf=grf, cop=np.zeros(n),
@@ -30,7 +30,7 @@ def _standing_run(n=400, dt=1e-3, force_mg=1.0, saturated=()):
 
 
 def test_a_trial_is_safe_when_it_stands_lands_softly_and_saturates_briefly():
-    h1 = PRESETS["h1"]
+    h1 = PRESETS["paper_scale"]
     soft = safety(_standing_run(force_mg=1.0), h1)
     assert soft.safe and soft.stands and soft.landing_force == pytest.approx(1.0, rel=1e-12)
     assert soft.force_margin == pytest.approx(h1.max_grf - 1.0, rel=1e-12)
@@ -53,7 +53,7 @@ def test_a_trial_is_safe_when_it_stands_lands_softly_and_saturates_briefly():
 def test_the_longest_saturation_is_the_longest_stretch_of_any_joint():
     landed = _standing_run(saturated=range(10, 15))
     run = landed.run
-    limit = np.array([PRESETS["h1"].ankle_torque, PRESETS["h1"].knee_torque, PRESETS["h1"].hip_torque])
+    limit = np.array([PRESETS["paper_scale"].ankle_torque, PRESETS["paper_scale"].knee_torque, PRESETS["paper_scale"].hip_torque])
     assert longest_saturation(run, limit) == pytest.approx(0.005, abs=1e-12)
     assert longest_saturation(run, limit * 1.01) == 0.0  # below every limit
 
@@ -84,7 +84,7 @@ def test_the_perturbed_plan_is_within_its_relative_size(landing_jump):
 def test_no_trials_verdict_flips_on_the_plan_perturbed_by_1e_6(landing_jump):
     """The closed loop without a landing plan (the collocation optimum's controller), two seeded trials:
     each run again on the plan perturbed by 1e-6 (relative, every sample) keeps its stands and safe."""
-    records = cp.campaign(landing_jump, 2, closed_loop=True, limits=PRESETS["h1"], workers=1)
+    records = cp.campaign(landing_jump, 2, closed_loop=True, limits=PRESETS["paper_scale"], workers=1)
     for r in records:
         assert r["marginal"] is False
         assert (r["perturbed_plan"]["stands"], r["perturbed_plan"]["safe"]) == (r["stands"], r["safe"])
