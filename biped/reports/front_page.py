@@ -32,13 +32,19 @@ def _largest(value):
 
 
 def _campaign(dynamics: dict) -> dict | None:
-    """How many of the perturbed MuJoCo replays stand, and the largest force and torque among them."""
+    """How many of the perturbed MuJoCo replays stand and how many are safe (None: records without the
+    safety verdict, :func:`biped.mujoco.verdict.safety`), neither counting a marginal trial (its verdict
+    flips on the plan perturbed by 1e-6), and the largest force and torque among them."""
     cases = dynamics.get("campaign") if isinstance(dynamics, dict) else None
     if not isinstance(cases, list) or not cases:
         return None
     grf = [c["peak_vertical_grf_mg"] for c in cases if isinstance(c.get("peak_vertical_grf_mg"), (int, float))]
     torque = [t for t in (_largest(c.get("peak_torque")) for c in cases) if t is not None]
-    return {"cases": len(cases), "stand": sum(1 for c in cases if c.get("stands") is True),
+    counted = [c for c in cases if c.get("marginal") is not True]
+    judged = any("safe" in c for c in cases)
+    return {"cases": len(cases), "stand": sum(1 for c in counted if c.get("stands") is True),
+            "safe": sum(1 for c in counted if c.get("safe") is True) if judged else None,
+            "marginal": len(cases) - len(counted),
             "peak_vertical_grf_mg": max(grf) if grf else None, "peak_torque": max(torque) if torque else None}
 
 
@@ -66,7 +72,12 @@ def verdict_rows(runs: dict) -> list[dict]:
                          + (f" ({window * 1000:g} ms mean)" if window else ""))
         campaign = _campaign(dynamics)
         if campaign:
+            if campaign["safe"] is not None:
+                notes.append(f"safe in {campaign['safe']} of {campaign['cases']} perturbed MuJoCo replays (they stand, "
+                             "land within the preset's force and saturate no joint for long)")
             notes.append(f"stands in {campaign['stand']} of {campaign['cases']} perturbed MuJoCo replays")
+            if campaign["marginal"]:
+                notes.append(f"{campaign['marginal']} of them marginal (the verdict flips on the plan perturbed by 1e-6)")
             if campaign["peak_vertical_grf_mg"] is not None:
                 notes.append(f"peak vertical force {campaign['peak_vertical_grf_mg']:.1f} m g in them")
         solver = record.get("solver") if isinstance(record.get("solver"), dict) else None
@@ -92,7 +103,8 @@ def verdict_rows(runs: dict) -> list[dict]:
                      "powers": _per_joint(record.get("peak_power")) or _from_checks(checks, "peak_power"),
                      "force_mg": _force_mg(record),
                      "checks": checks.get("ok"), "stands": stands,
-                     "campaign": (campaign["stand"], campaign["cases"]) if campaign else None, "notes": notes})
+                     "campaign": (campaign["stand"], campaign["cases"]) if campaign else None,
+                     "campaign_safe": campaign["safe"] if campaign else None, "notes": notes})
     return rows
 
 
@@ -140,12 +152,22 @@ def _verdict_table(rows: list[dict]) -> str:
                     f"</code>)</th><td>{number_cell(r['travel'], '{:.3f}')}</td>"
                     f"<td>{number_cell(r['paper_travel'], '{:.2f}')}</td><td>{number_cell(r['flight_time'], '{:.3f}')}</td>"
                     + (value_cell(r["checks"]) if r["checks"] is not None else "<td>–</td>") + stands
-                    + (f"<td>{campaign[0]} of {campaign[1]}</td>" if campaign else "<td>–</td>") + "</tr>")
+                    + _campaign_cell(campaign, r.get("campaign_safe")) + "</tr>")
     notes = "".join(f"<li><code>{e(r['run'])}</code>: {e('; '.join(r['notes']))}</li>" for r in rows if r["notes"])
     return ("<table id='verdict'><thead><tr><th>jump</th><th>foot travel (m)</th><th>the paper (m)</th>"
             "<th>flight time (s)</th><th>physical checks</th><th>ends standing</th>"
-            f"<th>perturbed MuJoCo trials standing</th></tr></thead><tbody>{''.join(body)}</tbody></table>"
+            f"<th>perturbed MuJoCo trials safe (standing)</th></tr></thead><tbody>{''.join(body)}</tbody></table>"
             + (f"<ul id='verdict-notes'>{notes}</ul>" if notes else ""))
+
+
+def _campaign_cell(campaign, safe) -> str:
+    """The campaign's cell: the safe count first (the headline), the standing count after it; the standing
+    count alone for records without the safety verdict."""
+    if not campaign:
+        return "<td>–</td>"
+    if safe is None:
+        return f"<td>{campaign[0]} of {campaign[1]}</td>"
+    return f"<td>{safe} of {campaign[1]} safe ({campaign[0]} stand)</td>"
 
 
 def _demands_table(rows: list[dict], limits: CheckLimits) -> str:
