@@ -9,7 +9,7 @@ from biped.engine.jump import simulate
 from biped.engine.landing import LandingPlan
 from biped.model.parameters import Parameters
 
-H1 = PRESETS["h1"]
+H1 = PRESETS["paper_scale"]
 
 
 def test_margins_are_zero_on_a_limit_and_name_every_limit():

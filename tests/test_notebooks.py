@@ -102,7 +102,7 @@ def test_obstacle_notebook_solved_its_target(smoke_reports):
     assert (smoke_reports / "recordings" / "obstacle_D1_H0.5.rrd").exists()
     data = np.load(smoke_reports / "data" / "obstacle_D1_H0.5.npz")
     assert data["torque"].shape == (len(data["t"]), 3) and data["grf"].shape == (len(data["t"]), 2)
-    # the search keeps the geometric preset (hip up to pi); by h1 it fails the hip range honestly
+    # the search keeps the geometric preset (hip up to pi); by paper_scale it fails the hip range honestly
     assert record["jump"]["checks_geometric"]["ok"] and "peak_torque" in record["jump"]
 
 

@@ -148,8 +148,8 @@ def solve_jump(D: float, H: float, base: Parameters | None = None, limits: Check
     Starts from ``base`` (default: configuration 1). ``limits``: the constraints' thresholds, by default
     the ``geometric`` preset of :mod:`biped.analysis.limits` (knee flexion up to pi, hip up to pi: the
     search as it was built, starting from the paper's folded posture). Its answer is judged like every
-    jump by ``h1`` in its record, where it fails the hip range (2.5 rad) honestly; the designer
-    (:mod:`biped.analysis.design`) searches within ``h1``. ``tolerance`` (m) is how close the final landing
+    jump by ``paper_scale`` in its record, where it fails the hip range (2.5 rad) honestly; the
+    designer (:mod:`biped.analysis.design`) searches within ``paper_scale``. ``tolerance`` (m) is how close the final landing
     must be to D, and the slack allowed on the clearance. Raises ``ValueError`` for a non-positive D or
     a negative H.
     """

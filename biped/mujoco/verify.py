@@ -7,11 +7,12 @@ and tracking replays against the plan, the landing held, and the robustness tabl
 :data:`biped.mujoco.replay.ROBUSTNESS`. ``campaign``, a function of the Trajectory returning a JSON
 value, adds another study under ``"campaign"``: the hook for the randomized robustness campaign,
 so that the optimal jump gets the same campaign as the safe jump without a copy of it (notebook 9 passes
-``lambda r: biped.mujoco.campaign.campaign(r, 20, limits=H1)``: plan tracked, torques saturated at h1).
+``lambda r: biped.mujoco.campaign.campaign(r, 20, limits=H1)``: plan tracked, torques saturated at the
+preset's limits).
 ``landing``, a function of the Trajectory returning a :class:`biped.mujoco.verdict.Landing`, replaces the
 default nominal landing (:func:`biped.mujoco.replay.landing`: :data:`~biped.mujoco.gains.TRACKING`, torques
 unbounded), so that the nominal verdict can use the campaign's controller (notebook 9: torques saturated at
-h1, :data:`~biped.mujoco.gains.LANDING_TRACKING`, ``retime=True``).
+the preset's limits, :data:`~biped.mujoco.gains.LANDING_TRACKING`, ``retime=True``).
 """
 
 from __future__ import annotations

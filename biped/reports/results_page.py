@@ -47,6 +47,8 @@ CHECKS = [
      "joint_limits_ok", "{:.3f}"),
     ("hip_max_flexion", "rad", "hip flexion range over the jump, allowed [{hip_min:.3f}, {hip_max:.3f}]: the paper's "
      "postures start at π, on the limit", "joint_limits_ok", "{:.3f}"),
+    ("ankle_min_angle", "rad", "ankle angle φ<sub>1</sub> − φ<sub>0</sub> range over the jump, allowed "
+     "[{ankle_min:.3f}, {ankle_max:.3f}]", "ankle_range_ok", "{:.3f}"),
     ("max_vertical_grf", "N", "largest vertical ground reaction over the jump, against {max_grf:g} m g",
      "grf_ok", "{:.0f}"),
     ("peak_torque", "N m", "peak joint torque ankle / knee / hip, against the actuators' {ankle_torque:g} / "
@@ -108,6 +110,9 @@ def _checks_table(runs: dict) -> str:
             if key in ("knee_min_flexion", "hip_max_flexion"):
                 joint = key.split("_")[0]
                 shown = f"{c.get(f'{joint}_min_flexion', float('nan')):.3f} to {c.get(f'{joint}_max_flexion', float('nan')):.3f}"
+            elif key == "ankle_min_angle":  # records made without the ankle's check (the collocation's) say so
+                shown = (f"{c['ankle_min_angle']:.3f} to {c['ankle_max_angle']:.3f}" if "ankle_min_angle" in c
+                         else "not checked")
             elif fmt is None:
                 shown = ""
             elif key in ("peak_torque", "peak_speed", "peak_power"):
