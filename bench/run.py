@@ -85,7 +85,7 @@ def solve_ivp_jump(params: Parameters, method: str, tol: float) -> tuple[dict, i
     c = tuple(float(v) for v in params.model_constants)
     k = kernel.reduced_constants(c)
     g, Ts, end = params.g, params.Ts, END_VALUE[params.profile]
-    _, _, chain, _, _, _, _ = kernel_constants(params)
+    _, _, chain, body, _, _, _ = kernel_constants(params)
     calls = 0
 
     def stance(t, x):
@@ -105,7 +105,7 @@ def solve_ivp_jump(params: Parameters, method: str, tol: float) -> tuple[dict, i
         x = solution.y[:, -1]
     q, qd, qdd = np.zeros((1, 12)), np.zeros((1, 12)), np.zeros((1, 12))
     s, co = kernel._trig(x[0], x[1], x[2])
-    kernel._fill(q, qd, qdd, 0, x[0], x[1], x[2], s, co, x[3], x[4], x[5], 0.0, 0.0, 0.0, chain)
+    kernel._fill(q, qd, qdd, 0, x[0], x[1], x[2], s, co, x[3], x[4], x[5], 0.0, 0.0, 0.0, chain, body)
     (ox, oy), (vx, vy) = centre_of_mass(q, params)[0], centre_of_mass(qd, params)[0]
     co = kernel.gap_coefficients(ox, oy, vx, vy, g, params.kappa_x, params.kappa_y)
     Tf = co[0]
@@ -124,7 +124,7 @@ def solve_ivp_jump(params: Parameters, method: str, tol: float) -> tuple[dict, i
     if solution.status != 0:
         raise JumpError(solution.message, "flight", Ts)
     th = solution.y[:, -1]
-    kernel._fill(q, qd, qdd, 0, th[0], th[1], th[2], *kernel._trig(th[0], th[1], th[2]), *[0.0] * 6, chain)
+    kernel._fill(q, qd, qdd, 0, th[0], th[1], th[2], *kernel._trig(th[0], th[1], th[2]), *[0.0] * 6, chain, body)
     landing_offset = centre_of_mass(q, params)[0, 0]
     return {"takeoff_com_x": ox, "takeoff_com_y": oy, "takeoff_com_velocity_x": vx, "takeoff_com_velocity_y": vy,
             "flight_time": Tf, "foot_horizontal_distance": ox + vx * Tf - landing_offset}, calls

@@ -38,10 +38,11 @@ def test_compact_systems_are_the_scalar_ones():
     from biped.model.parameters import Parameters
 
     rng = np.random.default_rng(7)
-    for _ in range(3):  # three robots: the default and two with random lengths, masses, inertias
+    for _ in range(3):  # three robots: the default and two with random lengths, masses, inertias and bodies
         c = tuple(float(v) for v in Parameters().model_constants)
         if _:
-            c = tuple(v * rng.uniform(0.5, 2.0) for v in c[:12]) + (c[12],)
+            body = (*rng.uniform(0.2, 0.8, 4), *rng.uniform(-0.05, 0.05, 4), *rng.uniform(0.0, 0.2, 3))
+            c = tuple(v * rng.uniform(0.5, 2.0) for v in c[:12]) + (c[12],) + body
         k = compact.reduced_constants(c)
         for _ in range(300):
             th, w = tuple(rng.uniform(-4, 4, 3)), tuple(rng.uniform(-20, 20, 3))

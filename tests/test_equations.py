@@ -19,7 +19,7 @@ def test_joint_constraints_close_the_chain():
 
 
 def test_printed_eq8_does_not_close_the_chain():
-    residual = _chain_closes(eq.joint_constraints_as_printed())[4]
+    residual = sp.simplify(_chain_closes(eq.joint_constraints_as_printed())[4].xreplace(eq.PAPER_BODY))
     assert residual != 0
     # it is l2/2 (cos phi2 - cos phi3): zero only when thigh and torso are parallel
     assert sp.simplify(residual - eq.l[2] / 2 * (sp.cos(eq.q[8]) - sp.cos(eq.q[11]))) == 0
@@ -65,7 +65,8 @@ def test_systems_are_square_with_labelled_rows():
 
 def test_stance_system_is_nonsingular_at_configuration_1():
     A, _, _ = eq.stance_system()
-    values = dict(zip(eq.CONSTANTS, (0.2, 0.5, 0.5, 0.6, 1, 3, 5, 20, 1 / 300, 0.0625, 0.5 / 4.8, 0.6, 9.81)))
+    values = dict(zip(eq.CONSTANTS, (0.2, 0.5, 0.5, 0.6, 1, 3, 5, 20, 1 / 300, 0.0625, 0.5 / 4.8, 0.6, 9.81,
+                                     0.5, 0.5, 0.5, 0.5, 0, 0, 0, 0, 0, 0.1, 0.1)))
     subs = dict(zip(eq.q, eq.body_from_angles()))
     subs = {k: v.subs({eq.q[5]: math.pi / 3 - 0.1, eq.q[8]: math.pi, eq.q[11]: 0}) for k, v in subs.items()}
     numeric = A.xreplace(subs).xreplace(values).evalf()

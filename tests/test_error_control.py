@@ -96,12 +96,13 @@ def test_the_finer_run_is_summarised_on_the_estimated_outcomes_only():
 
     from biped.engine import outcomes as summary
     from biped.engine.jump import simulate
+    from biped.model.kinematics import geometry
     from biped.model.parameters import Parameters
 
     r = simulate(Parameters())
     p = r.params
     arrays = (r.t, np.ascontiguousarray(r.q), np.ascontiguousarray(r.qd), np.ascontiguousarray(r.qdd))
-    constants = (np.asarray(p.lengths, dtype=float), np.asarray(p.masses, dtype=float),
+    constants = (geometry(p), np.asarray(p.masses, dtype=float),
                  np.asarray(p.inertias, dtype=float), p.g)
     full = summary.summarize(*arrays, r.takeoff_index, *constants)
     short = summary.summarize(*arrays, r.takeoff_index, *constants, True)

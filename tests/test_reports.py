@@ -8,7 +8,8 @@ from biped.model.parameters import Parameters
 from biped.reports.index import build
 
 PARAMETER_NAMES = ["l0", "l1", "l2", "l3", "m0", "m1", "m2", "m3", "I0", "I1", "I2", "I3", "g", "Ts", "profile",
-                   "kappa_y", "kappa_x", "dt", "tol", "phi1", "phi2", "phi3"]
+                   "kappa_y", "kappa_x", "dt", "tol", "phi1", "phi2", "phi3", "com0", "com1", "com2", "com3",
+                   "perp0", "perp1", "perp2", "perp3", "ankle_height", "heel", "toe"]
 
 
 def test_results_json_keys_and_types(smoke_reports):

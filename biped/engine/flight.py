@@ -14,7 +14,7 @@ import numpy as np
 from ..errors import SingularSystemError, UnreachableMotionError
 from ..model.gap import GapPolynomials, horner
 from ..model.generated import batched, scalar
-from ..model.kinematics import ANGLES, centre_of_mass
+from ..model.kinematics import ANGLES, ankle_position, centre_of_mass
 from ..model.parameters import Parameters
 from .linear_systems import MAX_CONDITION, solve_dense
 from .phases import ballistic_com, flight_steps
@@ -31,8 +31,9 @@ def takeoff_gap(q, qd, params: Parameters, landing=None) -> GapPolynomials:
         raise UnreachableMotionError(
             f"flight phase: the CoM leaves the stance with vertical velocity {v[1]:.6g} m/s <= 0, so "
             "there is no flight (try a larger Ts or the other profile)", "flight", params.Ts)
-    return GapPolynomials.solve(com[0] - q[0], com[1] - q[1], v[0], v[1], params.g, params.kappa_x, params.kappa_y,
-                                landing)
+    ankle = ankle_position(q, params)[0]  # the gap is the CoM seen from the ankle
+    return GapPolynomials.solve(com[0] - ankle[0], com[1] - ankle[1], v[0], v[1], params.g, params.kappa_x,
+                                params.kappa_y, landing)
 
 
 def flight_times(Tf: float, dt: float) -> np.ndarray:

@@ -20,7 +20,7 @@ import numpy as np
 
 from ..errors import UnresolvedMotionError
 from ..model.gap import GapPolynomials
-from ..model.kinematics import ANGLES, centre_of_mass
+from ..model.kinematics import ANGLES, ankle_position, centre_of_mass
 from ..model.parameters import Parameters
 from ..model.profiles import end_value
 from . import kernel, phases
@@ -40,7 +40,8 @@ def _integration_error(info, error, params: Parameters) -> dict:
 def _trajectory(t, q, qd, qdd, takeoff, params, formulation, integration_error=None) -> Trajectory:
     phase = np.where(np.arange(len(t)) <= takeoff, STANCE, FLIGHT).astype(np.int8)
     com, v = centre_of_mass(q[takeoff], params)[0], centre_of_mass(qd[takeoff], params)[0]
-    gap = GapPolynomials.solve(com[0] - q[takeoff, 0], com[1] - q[takeoff, 1], v[0], v[1], params.g,
+    ankle = ankle_position(q[takeoff], params)[0]
+    gap = GapPolynomials.solve(com[0] - ankle[0], com[1] - ankle[1], v[0], v[1], params.g,
                                params.kappa_x, params.kappa_y)
     return Trajectory(t=t, q=q, qd=qd, qdd=qdd, phase=phase, params=params, gap=gap, formulation=formulation,
                       integration_error=integration_error)

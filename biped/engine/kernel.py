@@ -31,12 +31,14 @@ import numpy as np
 
 from ..jit import jit
 from ..model import gap as _gap
-from ..model import profiles
+from ..model import profiles, samples
 from ..model.generated import compact
 from . import linear_systems, phases, rk4
 from . import outcomes as _summary
 from .linear_systems import MAX_CONDITION
 
+row_centre_of_mass = samples.row_centre_of_mass
+stance_ankle = samples.stance_ankle
 reduced_constants = jit(compact.reduced_constants)
 stance_reduced = jit(compact.stance_reduced)
 flight_reduced = jit(compact.flight_reduced)
@@ -76,13 +78,15 @@ def _trig(th0, th1, th2):
 
 
 @jit
-def _fill(q, qd, qdd, k, th0, th1, th2, s, c, w0, w1, w2, a0, a1, a2, chain):
+def _fill(q, qd, qdd, k, th0, th1, th2, s, c, w0, w1, w2, a0, a1, a2, chain, body):
     """Sample k of the body coordinates (MODEL.md order) from the angles (with their sines ``s`` and
     cosines ``c``), their rates and accelerations, the ankle at rest at the origin (kinematics.py's
-    body_coordinates / velocities / accelerations, one row; :func:`_shift` moves it with the ankle)."""
+    body_coordinates / velocities / accelerations, one row, ``chain`` its chain and ``body`` its
+    geometry: the CoMs' offsets across the links and the foot's CoM from the ankle; :func:`_shift` moves
+    it with the ankle)."""
     w = (w0, w1, w2)
     a = (a0, a1, a2)
-    q[k, 0], q[k, 1], q[k, 2] = 0.0, 0.0, 0.0
+    q[k, 0], q[k, 1], q[k, 2] = body[0, 1], body[0, 2], 0.0
     qd[k, 0], qd[k, 1], qd[k, 2] = 0.0, 0.0, 0.0
     qdd[k, 0], qdd[k, 1], qdd[k, 2] = 0.0, 0.0, 0.0
     for i in range(3):
@@ -95,6 +99,13 @@ def _fill(q, qd, qdd, k, th0, th1, th2, s, c, w0, w1, w2, a0, a1, a2, chain):
             yd += L * c[j] * w[j]
             xdd -= L * (s[j] * a[j] + c[j] * w[j] * w[j])
             ydd += L * (c[j] * a[j] - s[j] * w[j] * w[j])
+        e = body[i + 1, 2]  # across the link: e (-sin, cos)
+        x -= e * s[i]
+        y += e * c[i]
+        xd -= e * c[i] * w[i]
+        yd -= e * s[i] * w[i]
+        xdd += e * (s[i] * w[i] * w[i] - c[i] * a[i])
+        ydd -= e * (c[i] * w[i] * w[i] + s[i] * a[i])
         r = 3 * (i + 1)
         q[k, r], q[k, r + 1], q[k, r + 2] = x, y, (th0, th1, th2)[i]
         qd[k, r], qd[k, r + 1], qd[k, r + 2] = xd, yd, w[i]
@@ -135,17 +146,19 @@ def planned_steps(Ts, end, dt, g):
 
 
 @jit
-def integrate(phi1, phi2, phi3, Ts, kappa_x, kappa_y, end, dt, c, chain, masses, t, q, qd, qdd):
+def integrate(phi1, phi2, phi3, Ts, kappa_x, kappa_y, end, dt, c, chain, body, masses, t, q, qd, qdd):
     """One jump at step dt (MODEL.md's stepping rule), its samples written to t, q, qd, qdd.
 
     Returns ``(status, failure_time, condition, takeoff, samples)``: the status code (:data:`OK` or the
     cause), the time it failed (s; NaN for a jump), the condition number of the failing system (NaN
     otherwise), the index of the takeoff sample and the number of samples written. The arrays must
-    hold :func:`planned_steps` + 1 samples.
+    hold :func:`planned_steps` + 1 samples. ``chain`` and ``body`` are
+    :func:`biped.model.kinematics.chain` and :func:`biped.model.kinematics.geometry`: the stance has
+    the ankle at :func:`biped.model.samples.stance_ankle`, the flight the CoM on its ballistic path.
     """
     g = c[12]
     kc = reduced_constants(c)
-    m = masses[0] + masses[1] + masses[2] + masses[3]
+    ankle_x, ankle_y = stance_ankle(body)
     n1, n2 = stance_steps(Ts, dt)
     ns = n1 + n2
     th0, th1, th2, w0, w1, w2 = phi1, phi2, phi3, 0.0, 0.0, 0.0
@@ -158,7 +171,8 @@ def integrate(phi1, phi2, phi3, Ts, kappa_x, kappa_y, end, dt, c, chain, masses,
         a0, a1, a2, cond = _stance_rates(s, co, w0, w1, w2, tj, Ts, g, end, kc)
         if not cond < MAX_CONDITION:
             return SINGULAR_STANCE, tj, cond, j, j
-        _fill(q, qd, qdd, j, th0, th1, th2, s, co, w0, w1, w2, a0, a1, a2, chain)
+        _fill(q, qd, qdd, j, th0, th1, th2, s, co, w0, w1, w2, a0, a1, a2, chain, body)
+        _shift(q, qd, qdd, j, ankle_x, ankle_y, 0.0, 0.0, 0.0, 0.0)
         if j == ns:
             break
         t1 = stance_time(j + 1, Ts, n1, n2)
@@ -193,10 +207,9 @@ def integrate(phi1, phi2, phi3, Ts, kappa_x, kappa_y, end, dt, c, chain, masses,
             return NONFINITE_STANCE, t1, nan, j, j + 1
     # -- takeoff ------------------------------------------------------------------------------
     k = ns
-    ox = (masses[1] * q[k, 3] + masses[2] * q[k, 6] + masses[3] * q[k, 9]) / m  # the ankle is at 0
-    oy = (masses[1] * q[k, 4] + masses[2] * q[k, 7] + masses[3] * q[k, 10]) / m
-    vx0 = (masses[1] * qd[k, 3] + masses[2] * qd[k, 6] + masses[3] * qd[k, 9]) / m
-    vy0 = (masses[1] * qd[k, 4] + masses[2] * qd[k, 7] + masses[3] * qd[k, 10]) / m
+    ox, oy = row_centre_of_mass(q, k, masses)  # the gap: the CoM seen from the ankle
+    ox, oy = ox - ankle_x, oy - ankle_y
+    vx0, vy0 = row_centre_of_mass(qd, k, masses)
     planned = vertical_velocity(Ts, Ts, g, end)
     if not abs(vy0 - planned) <= 1e-6 * max(abs(planned), 1.0):
         return UNREACHABLE_STANCE, Ts, nan, k, ns + 1
@@ -225,11 +238,10 @@ def integrate(phi1, phi2, phi3, Ts, kappa_x, kappa_y, end, dt, c, chain, masses,
                 return SINGULAR_FLIGHT, Ts + tau, cond, k, ns + j
             row = ns + j
             t[row] = Ts + tau
-            _fill(q, qd, qdd, row, th0, th1, th2, s, co, w0, w1, w2, a0, a1, a2, chain)
-            bx, by = (masses[1] * q[row, 3] + masses[2] * q[row, 6] + masses[3] * q[row, 9]) / m, \
-                (masses[1] * q[row, 4] + masses[2] * q[row, 7] + masses[3] * q[row, 10]) / m
-            cx, cy, cvx, cvy = ballistic_com(tau, ox, oy, vx0, vy0, g)
-            _shift(q, qd, qdd, row, cx - bx, cy - by, cvx - gx_d, cvy - gy_d, -gx_dd, -g - gy_dd)
+            _fill(q, qd, qdd, row, th0, th1, th2, s, co, w0, w1, w2, a0, a1, a2, chain, body)
+            bx, by = row_centre_of_mass(q, row, masses)
+            cx, cy, cvx, cvy = ballistic_com(tau, ox, oy, vx0, vy0, g)  # from the stance's ankle
+            _shift(q, qd, qdd, row, ankle_x + cx - bx, ankle_y + cy - by, cvx - gx_d, cvy - gy_d, -gx_dd, -g - gy_dd)
         if j == nf:
             break
         h = Tf * (j + 1) / nf - tau
@@ -257,31 +269,31 @@ def integrate(phi1, phi2, phi3, Ts, kappa_x, kappa_y, end, dt, c, chain, masses,
 
 
 @jit
-def _run(phi, Ts, kappa_x, kappa_y, end, dt, c, chain, lengths, masses, inertias, estimated_only):
+def _run(phi, Ts, kappa_x, kappa_y, end, dt, c, chain, body, masses, inertias, estimated_only):
     """:func:`integrate` into fresh arrays, then :func:`summarize` (of the estimated outcomes only, if
     ``estimated_only``): (status, when, condition, outcomes, t, q, qd, qdd, takeoff, samples)."""
     n = planned_steps(Ts, end, dt, c[12]) + 1
     t, q, qd, qdd = np.empty(n), np.empty((n, 12)), np.empty((n, 12)), np.empty((n, 12))
-    status, when, cond, takeoff, samples = integrate(phi[0], phi[1], phi[2], Ts, kappa_x, kappa_y, end, dt, c,
-                                                     chain, masses, t, q, qd, qdd)
+    status, when, cond, takeoff, count = integrate(phi[0], phi[1], phi[2], Ts, kappa_x, kappa_y, end, dt, c,
+                                                   chain, body, masses, t, q, qd, qdd)
     outcomes = np.full(len(_summary.OUTCOMES), np.nan)
     if status == OK:
-        outcomes = summarize(t[:samples], q[:samples], qd[:samples], qdd[:samples], takeoff, lengths, masses,
+        outcomes = summarize(t[:count], q[:count], qd[:count], qdd[:count], takeoff, body, masses,
                              inertias, c[12], estimated_only)
-    return status, when, cond, outcomes, t[:samples], q[:samples], qd[:samples], qdd[:samples], takeoff, samples
+    return status, when, cond, outcomes, t[:count], q[:count], qd[:count], qdd[:count], takeoff, count
 
 
 @jit
-def _completed(run, lengths, masses, inertias, g):
+def _completed(run, body, masses, inertias, g):
     """A run of :func:`_run` with ``estimated_only`` that becomes the result: every outcome."""
     if run[0] != OK:
         return run
-    outcomes = summarize(run[4], run[5], run[6], run[7], run[8], lengths, masses, inertias, g, False)
+    outcomes = summarize(run[4], run[5], run[6], run[7], run[8], body, masses, inertias, g, False)
     return run[0], run[1], run[2], outcomes, run[4], run[5], run[6], run[7], run[8], run[9]
 
 
 @jit
-def solve(phi, Ts, kappa_x, kappa_y, end, dt, tol, c, chain, lengths, masses, inertias, estimated):
+def solve(phi, Ts, kappa_x, kappa_y, end, dt, tol, c, chain, body, masses, inertias, estimated):
     """One jump with error control. Returns ``(info, outcomes, error, t, q, qd, qdd)``.
 
     ``info`` (:data:`INFO`): status, failure time (s), condition, the dt of the result (s), the scaled
@@ -300,7 +312,7 @@ def solve(phi, Ts, kappa_x, kappa_y, end, dt, tol, c, chain, lengths, masses, in
         info[0], info[1], info[3] = TOO_MANY_STEPS, 0.0, dt
         empty = np.empty((0, 12))
         return info, np.full(len(_summary.OUTCOMES), np.nan), error, np.empty(0), empty, empty.copy(), empty.copy()
-    coarse = _run(phi, Ts, kappa_x, kappa_y, end, dt, c, chain, lengths, masses, inertias, False)
+    coarse = _run(phi, Ts, kappa_x, kappa_y, end, dt, c, chain, body, masses, inertias, False)
     done = steps
     h = dt
     worst, where, when = math.inf, -1, math.nan
@@ -311,7 +323,7 @@ def solve(phi, Ts, kappa_x, kappa_y, end, dt, tol, c, chain, lengths, masses, in
         if done + fine_steps > phases.MAX_STEPS:
             break
         # the finer run is compared on the estimated outcomes; it has the rest only if it becomes the result
-        fine = _run(phi, Ts, kappa_x, kappa_y, end, 0.5 * h, c, chain, lengths, masses, inertias, True)
+        fine = _run(phi, Ts, kappa_x, kappa_y, end, 0.5 * h, c, chain, body, masses, inertias, True)
         done += fine_steps
         if fine[0] != OK:  # the finer steps see a failure the coarse ones stepped over
             coarse = fine  # (failed: no outcomes)
@@ -322,7 +334,7 @@ def solve(phi, Ts, kappa_x, kappa_y, end, dt, tol, c, chain, lengths, masses, in
             info[0] = OK
             break
         when = Ts if takeoff_bad else Ts + coarse[3][11]
-        coarse = _completed(fine, lengths, masses, inertias, g)
+        coarse = _completed(fine, body, masses, inertias, g)
         h *= 0.5
         if out_of_reach(worst, tol, phases.REFINEMENTS - level):
             break
@@ -338,7 +350,7 @@ def solve(phi, Ts, kappa_x, kappa_y, end, dt, tol, c, chain, lengths, masses, in
 
 
 @numba.njit(cache=True, parallel=True, error_model="numpy")
-def solve_many(phi, Ts, kappa_x, kappa_y, end, dt, tol, c, chain, lengths, masses, inertias, estimated):
+def solve_many(phi, Ts, kappa_x, kappa_y, end, dt, tol, c, chain, body, masses, inertias, estimated):
     """:func:`solve` on N configurations (arrays (N, 3) and (N,)), in parallel threads: (info (N, 9),
     outcomes (N, n), error (N, n)). Samples are not kept."""
     n = Ts.shape[0]
@@ -346,7 +358,7 @@ def solve_many(phi, Ts, kappa_x, kappa_y, end, dt, tol, c, chain, lengths, masse
     outcomes = np.empty((n, len(_summary.OUTCOMES)))
     error = np.empty((n, len(_summary.OUTCOMES)))
     for k in numba.prange(n):
-        i, o, e, _, _, _, _ = solve(phi[k], Ts[k], kappa_x[k], kappa_y[k], end[k], dt, tol, c, chain, lengths,
+        i, o, e, _, _, _, _ = solve(phi[k], Ts[k], kappa_x[k], kappa_y[k], end[k], dt, tol, c, chain, body,
                                     masses, inertias, estimated)
         info[k], outcomes[k], error[k] = i, o, e
     return info, outcomes, error

@@ -15,7 +15,7 @@ from ..errors import (
     UnreachableMotionError,
     UnresolvedMotionError,
 )
-from ..model.kinematics import CHAIN
+from ..model.kinematics import chain, geometry
 from ..model.parameters import Parameters
 from . import kernel, phases
 from .outcomes import ESTIMATED, OUTCOMES
@@ -23,9 +23,9 @@ from .outcomes import ESTIMATED, OUTCOMES
 
 def kernel_constants(params: Parameters) -> tuple:
     """The shared arguments of :func:`biped.engine.kernel.solve` after the per-jump ones: (tol, c, chain,
-    lengths, masses, inertias, estimated)."""
-    return (params.tol, tuple(float(v) for v in params.model_constants), CHAIN * np.asarray(params.lengths[1:]),
-            np.asarray(params.lengths, dtype=float), np.asarray(params.masses, dtype=float),
+    body, masses, inertias, estimated) (``chain``, ``body``: :func:`biped.model.kinematics.chain`, :func:`~biped.model.kinematics.geometry`)."""
+    return (params.tol, tuple(float(v) for v in params.model_constants), chain(params), geometry(params),
+            np.asarray(params.masses, dtype=float),
             np.asarray(params.inertias, dtype=float), ESTIMATED)
 
 

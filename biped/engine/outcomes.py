@@ -162,7 +162,7 @@ def parabola_max(t, f, start, stop):
 
 
 @jit
-def summarize(t, q, qd, qdd, takeoff, lengths, masses, inertias, g, estimated_only=False):
+def summarize(t, q, qd, qdd, takeoff, body, masses, inertias, g, estimated_only=False):
     """Every outcome of :data:`OUTCOMES` of one jump, an array in that order (with ``estimated_only``
     those of :data:`ESTIMATED` only, the rest NaN: what the error control compares at dt/2).
 
@@ -174,8 +174,10 @@ def summarize(t, q, qd, qdd, takeoff, lengths, masses, inertias, g, estimated_on
         Body coordinates and their rates (MODEL.md order).
     takeoff : int
         Index of the takeoff sample t = Ts.
-    lengths, masses, inertias : ndarray, shape (4,)
-        l0..l3 (m), m0..m3 (kg), I0..I3 (kg m^2).
+    body : ndarray, shape (5, 3)
+        The body's geometry, m (:func:`biped.model.kinematics.geometry`).
+    masses, inertias : ndarray, shape (4,)
+        m0..m3 (kg), I0..I3 (kg m^2).
     g : float
         m/s^2.
     estimated_only : bool
@@ -198,7 +200,7 @@ def summarize(t, q, qd, qdd, takeoff, lengths, masses, inertias, g, estimated_on
     if not estimated_only:
         stance = np.zeros(n, dtype=np.bool_)
         stance[: k + 1] = True
-        out[15] = np.max(np.abs(samples.constraint_residuals(q, lengths, stance)))
+        out[15] = np.max(np.abs(samples.constraint_residuals(q, body, stance)))
         out[16] = np.max(np.abs(angular_momentum_samples(q, qd, masses, inertias)))
         moment = zmp_moment_samples(q[: k + 1], qdd[: k + 1], masses, inertias, g)
         zmp, friction = 0.0, np.full(k + 1, -np.inf)
@@ -210,7 +212,7 @@ def summarize(t, q, qd, qdd, takeoff, lengths, masses, inertias, g, estimated_on
         out[20] = parabola_max(t, friction, 0, k + 1)
     out[18] = force[k, 1]
     out[19] = np.min(force[:, 1])
-    heights, rates, second = samples.point_heights(q, qd, qdd, lengths)
+    heights, rates, second = samples.point_heights(q, qd, qdd, body)
     lowest = np.inf
     for j in range(heights.shape[1]):
         lowest = min(lowest, smooth_min(t, heights[:, j].copy(), rates[:, j].copy(), second[:, j].copy(), k))

@@ -22,7 +22,7 @@ import numpy as np
 
 from ..errors import JumpError, SingularSystemError, UnreachableMotionError
 from ..model.generated import batched, scalar
-from ..model.kinematics import body_coordinates, centre_of_mass
+from ..model.kinematics import body_coordinates, centre_of_mass, stance_ankle
 from ..model.parameters import Parameters
 from ..model.profiles import (
     com_acceleration,
@@ -111,10 +111,10 @@ def simulate_stance(params: Parameters, formulation: str = "reduced") -> PhaseMo
     if formulation == "reduced":  # the compiled kernel, without error control, cut at takeoff
         n = kernel.planned_steps(Ts, end_value(profile), params.dt, g) + 1
         t, q, qd, qdd = np.empty(n), np.empty((n, 12)), np.empty((n, 12)), np.empty((n, 12))
-        tol, c_tuple, chain, _, masses, _, _ = kernel_constants(params)
+        tol, c_tuple, chain, body, masses, _, _ = kernel_constants(params)
         status, when, condition, takeoff, _ = kernel.integrate(*params.initial_angles, Ts, params.kappa_x,
                                                                params.kappa_y, end_value(profile), params.dt,
-                                                               c_tuple, chain, masses, t, q, qd, qdd)
+                                                               c_tuple, chain, body, masses, t, q, qd, qdd)
         if status in (kernel.SINGULAR_STANCE, kernel.NONFINITE_STANCE, kernel.UNREACHABLE_STANCE):
             raise_failure([status, when, condition, params.dt, np.nan, -1], params)
         k = takeoff + 1
@@ -127,7 +127,7 @@ def simulate_stance(params: Parameters, formulation: str = "reduced") -> PhaseMo
             raise SingularSystemError("stance", t, condition, formulation)
         return np.concatenate([x[12:], acc])
 
-    q0 = body_coordinates(theta0, np.zeros(2), params)[0]
+    q0 = body_coordinates(theta0, stance_ankle(params), params)[0]
     states = integrate_phase(rates, times, np.concatenate([q0, np.zeros(12)]), "stance")
     q, qd = states[:, :12], states[:, 12:]
     qdd, condition = solve_dense(batched.stance_body(q.T, qd.T, com_acceleration(times, Ts, g, profile), c), 12)

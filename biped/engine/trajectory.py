@@ -11,7 +11,9 @@ from ..model.gap import GapPolynomials
 from ..model.kinematics import (
     X,
     CentreOfMassSamples,
+    ankle_position,
     centre_of_mass,
+    geometry,
     joint_constraint_residuals,
     joint_points,
 )
@@ -158,8 +160,13 @@ class Trajectory(CentreOfMassSamples):
 
     @property
     def foot(self) -> np.ndarray:
-        """Foot centre (= ankle) position (x0, y0), m, (N, 2)."""
+        """The foot's CoM (x0, y0), m, (N, 2): the ankle and the sole's centre in the paper's body."""
         return self.q[:, :2]
+
+    @cached_property
+    def ankle(self) -> np.ndarray:
+        """The ankle, m, (N, 2) (:func:`biped.model.kinematics.ankle_position`)."""
+        return ankle_position(self.q, self.params)
 
     @property
     def foot_velocity(self) -> np.ndarray:
@@ -195,7 +202,7 @@ class Trajectory(CentreOfMassSamples):
         """Ankle minus :attr:`planned_foot`, m, at the takeoff and flight samples, (n_f, 2) (the CoM
         taken on its ballistic path, so that this measures the gap alone: see :attr:`ballistic_residual`)."""
         k, n = self.takeoff_index, len(self.tau)
-        return (self.com[k:k + n] - self.planned_com) - (self.foot[k:k + n] - self.planned_foot)
+        return (self.com[k:k + n] - self.planned_com) - (self.ankle[k:k + n] - self.planned_foot)
 
     @cached_property
     def ballistic_residual(self) -> np.ndarray:
@@ -209,7 +216,7 @@ class Trajectory(CentreOfMassSamples):
         """:func:`biped.engine.outcomes.summarize` of this jump: every outcome of :data:`biped.engine.outcomes.OUTCOMES`."""
         p, end = self.params, self.touchdown_index + 1  # the jump: stance and flight (a landing phase has its own)
         arrays = [np.ascontiguousarray(a[:end], dtype=float) for a in (self.t, self.q, self.qd, self.qdd)]
-        return _summary.summarize(*arrays, self.takeoff_index, np.asarray(p.lengths, dtype=float),
+        return _summary.summarize(*arrays, self.takeoff_index, geometry(p),
                                   np.asarray(p.masses, dtype=float), np.asarray(p.inertias, dtype=float), p.g)
 
     @cached_property

@@ -7,16 +7,17 @@ from __future__ import annotations
 import sympy as sp
 
 from .equations_reduced import body_from_angles
-from .equations_symbols import I, g, link, link_acceleration, link_velocity, m, theta, theta_d, theta_dd
+from .equations_symbols import FOOT_OFFSET, I, g, link, link_acceleration, link_velocity, m, theta, theta_d, theta_dd
 
 
 def lagrange_equations():
     """Lagrange's equations of the free chain, d/dt dT/ds' - dT/ds + dV/ds = Q_s.
 
-    Generalised coordinates s = (x0, y0, phi0, phi1, phi2, phi3): the foot's centre (= the ankle), the
-    foot's angle and the three link angles; eqs. (4)-(9) hold by construction. With joint torques
-    tau1..tau3 (ankle, knee, hip; link below on link above, CCW), the ground's force R at the foot
-    centre and its moment M there, the generalised forces are
+    Generalised coordinates s = (x0, y0, phi0, phi1, phi2, phi3): the foot's CoM (the ankle, in the
+    paper's body), the foot's angle and the three link angles; eqs. (4)-(9) hold by construction (the
+    ankle is the foot's CoM minus :data:`FOOT_OFFSET` turned by phi0). With joint torques tau1..tau3
+    (ankle, knee, hip; link below on link above, CCW), the ground's force R at the foot's CoM and its
+    moment M about it, the generalised forces are
     Q = (R_x, R_y, M - tau1, tau1 - tau2, tau2 - tau3, tau3). Returns ``(s, s_d, s_dd, E)`` with E the
     6 left sides, in the symbols of ``q``, ``qd``, ``qdd``.
     """
@@ -24,8 +25,9 @@ def lagrange_equations():
     s = sp.Matrix([*foot, *theta])
     s_d = sp.Matrix([*link_velocity(0), *theta_d])
     s_dd = sp.Matrix([*link_acceleration(0), *theta_dd])
-    body = body_from_angles(foot[:2])
-    body[2] = foot[2]
+    (fx, fy), c0, s0 = FOOT_OFFSET, sp.cos(foot[2]), sp.sin(foot[2])
+    body = body_from_angles((foot[0] - fx * c0 + fy * s0, foot[1] - fx * s0 - fy * c0))
+    body[0], body[1], body[2] = foot
     velocity = body.jacobian(s) * s_d
     T = sum(m[i] * (velocity[3 * i] ** 2 + velocity[3 * i + 1] ** 2) / 2 + I[i] * velocity[3 * i + 2] ** 2 / 2
             for i in range(4))

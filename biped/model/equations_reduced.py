@@ -13,13 +13,17 @@ import sympy as sp
 from .equations_flight import eq21_angular_momentum
 from .equations_support import centre_of_mass, eq12_com_height, eq13_angular_momentum, eq14_zmp
 from .equations_symbols import (
+    FOOT_OFFSET,
+    STANCE_ANKLE,
     ankle_x,
     ankle_y,
     gx_d,
     gx_dd,
     gy_d,
     gy_dd,
+    com,
     l,
+    perp,
     q,
     qd,
     qdd,
@@ -29,24 +33,27 @@ from .equations_symbols import (
 )
 
 
-def body_from_angles(ankle=(0, 0)):
-    """q as a function of (phi1, phi2, phi3) and the ankle position: eqs. (1)-(9) hold exactly.
+def body_from_angles(ankle=None):
+    """q as a function of (phi1, phi2, phi3) and the ankle position: eqs. (3)-(9) hold exactly.
 
-    Returns a 12x1 matrix in the symbols ``theta`` (and ``ankle``), with phi0 = 0.
+    Returns a 12x1 matrix in the symbols ``theta`` (and ``ankle``), with phi0 = 0: the foot's CoM the
+    ankle plus :data:`FOOT_OFFSET`, link i's CoM the ankle plus l_j u_j over the links below it plus
+    com_i l_i u_i + perp_i n_i (u_i = (cos phi_i, sin phi_i), n_i = (-sin phi_i, cos phi_i)). ``ankle``
+    defaults to the stance's (:data:`STANCE_ANKLE`, eqs. 1-2 hold too).
     """
-    ax, ay = ankle
-    p1, p2, p3 = theta
-    x1 = ax + l[1] / 2 * sp.cos(p1)
-    y1 = ay + l[1] / 2 * sp.sin(p1)
-    x2 = x1 + l[1] / 2 * sp.cos(p1) + l[2] / 2 * sp.cos(p2)
-    y2 = y1 + l[1] / 2 * sp.sin(p1) + l[2] / 2 * sp.sin(p2)
-    x3 = x2 + l[2] / 2 * sp.cos(p2) + l[3] / 2 * sp.cos(p3)
-    y3 = y2 + l[2] / 2 * sp.sin(p2) + l[3] / 2 * sp.sin(p3)
-    return sp.Matrix([ax, ay, 0, x1, y1, p1, x2, y2, p2, x3, y3, p3])
+    ax, ay = STANCE_ANKLE if ankle is None else ankle
+    q_out = [ax + FOOT_OFFSET[0], ay + FOOT_OFFSET[1], 0]
+    jx, jy = ax, ay  # the lower joint of link i
+    for i, p in zip((1, 2, 3), theta):
+        c, s = sp.cos(p), sp.sin(p)
+        q_out += [jx + com[i] * l[i] * c - perp[i] * s, jy + com[i] * l[i] * s + perp[i] * c, p]
+        jx, jy = jx + l[i] * c, jy + l[i] * s
+    return sp.Matrix(q_out)
 
 
-def substitute_angles(expr, ankle=(0, 0), ankle_rates=(0, 0, 0, 0)):
-    """Substitute q, qd, qdd by their expressions in theta (and the ankle motion)."""
+def substitute_angles(expr, ankle=None, ankle_rates=(0, 0, 0, 0)):
+    """Substitute q, qd, qdd by their expressions in theta (and the ankle motion; ``ankle`` as in
+    :func:`body_from_angles`)."""
     qa = body_from_angles(ankle)
     jac = qa.jacobian(theta)
     qda = jac * theta_d + sp.Matrix([ankle_rates[0], ankle_rates[1]] + [0] * 10)
@@ -58,7 +65,8 @@ def substitute_angles(expr, ankle=(0, 0), ankle_rates=(0, 0, 0, 0)):
 
 
 def reduced_stance_system():
-    """Eqs. (12), (13), (14) in the joint angles, foot fixed: M(theta) theta_dd = c(theta, theta_d, a_cm)."""
+    """Eqs. (12), (13), (14) in the joint angles, foot fixed (the ankle at :data:`STANCE_ANKLE`):
+    M(theta) theta_dd = c(theta, theta_d, a_cm)."""
     rows = [substitute_angles(e) for e in (eq12_com_height(), eq13_angular_momentum(), eq14_zmp())]
     A, b = sp.linear_eq_to_matrix([sp.expand(r) for r in rows], list(theta_dd))
     return A, b, ["(12)", "(13)", "(14)"]

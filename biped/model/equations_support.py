@@ -11,6 +11,9 @@ from __future__ import annotations
 import sympy as sp
 
 from .equations_symbols import (
+    FOOT_OFFSET,
+    PAPER_BODY,
+    STANCE_ANKLE,
     I,
     M_TOTAL,
     Ts,
@@ -20,47 +23,49 @@ from .equations_symbols import (
     link,
     link_acceleration,
     link_velocity,
+    lower_joint,
     m,
     qdd,
     t,
     time_derivative,
+    upper_joint,
 )
 
 
 def foot_constraints() -> dict[int, sp.Expr]:
-    """Eqs. (1)-(3): the foot lies on the ground, centred on the origin, flat."""
+    """Eqs. (1)-(3): the foot lies flat on the ground, its sole centred on the origin.
+
+    The foot's CoM is then at the stance ankle plus the foot's offset (:data:`STANCE_ANKLE`,
+    :data:`FOOT_OFFSET`): the origin in the paper's body, where the ankle is the foot's centre.
+    """
     x0, y0, phi0 = link(0)
-    return {1: x0, 2: y0, 3: phi0}
+    return {1: x0 - STANCE_ANKLE[0] - FOOT_OFFSET[0], 2: y0 - STANCE_ANKLE[1] - FOOT_OFFSET[1], 3: phi0}
 
 
 def joint_constraints() -> dict[int, sp.Expr]:
     """Eqs. (4)-(9): ankle, knee and hip, each joining two links (expressions equal to 0, m).
 
-    Each link i >= 1 is a bar of length l_i with its centre of mass at mid-length; the ankle is at the
-    foot's centre of mass. Readings of MODEL.md: eqs. (4)-(5) keep ``x0``/``y0`` (the ankle moves with
-    the foot in flight; in stance x0 = y0 = 0 and they are the paper's text), and eq. (8) has
+    Each joint is the upper joint of the link below and the lower joint of the link above
+    (:func:`~biped.model.equations_symbols.upper_joint`, :func:`~biped.model.equations_symbols.lower_joint`):
+    link i >= 1 is a bar of length l_i with its CoM com_i l_i from its lower joint and perp_i across it;
+    the ankle is the foot's CoM minus :data:`FOOT_OFFSET`. In the paper's body (:data:`PAPER_BODY`) these
+    are the paper's eqs. (4)-(9) with MODEL.md's readings: eqs. (4)-(5) keep ``x0``/``y0`` (the ankle
+    moves with the foot in flight; in stance x0 = y0 = 0 and they are the paper's text), and eq. (8) has
     ``cos(phi2)`` where the paper prints ``cos(phi3)``.
     """
-    x0, y0, _ = link(0)
-    x1, y1, p1 = link(1)
-    x2, y2, p2 = link(2)
-    x3, y3, p3 = link(3)
-    return {
-        4: x1 - l[1] / 2 * sp.cos(p1) - x0,
-        5: y1 - l[1] / 2 * sp.sin(p1) - y0,
-        6: x2 - l[2] / 2 * sp.cos(p2) - x1 - l[1] / 2 * sp.cos(p1),
-        7: y2 - l[2] / 2 * sp.sin(p2) - y1 - l[1] / 2 * sp.sin(p1),
-        8: x3 - l[3] / 2 * sp.cos(p3) - x2 - l[2] / 2 * sp.cos(p2),
-        9: y3 - l[3] / 2 * sp.sin(p3) - y2 - l[2] / 2 * sp.sin(p2),
-    }
+    rows = {}
+    for number, i in ((4, 1), (6, 2), (8, 3)):
+        below, above = upper_joint(i - 1), lower_joint(i)
+        rows[number], rows[number + 1] = above[0] - below[0], above[1] - below[1]
+    return rows
 
 
 def joint_constraints_as_printed() -> dict[int, sp.Expr]:
-    """Eqs. (4)-(9) exactly as the paper prints them (eq. 8 with cos(phi3), no x0, y0)."""
+    """Eqs. (4)-(9) exactly as the paper prints them (eq. 8 with cos(phi3), no x0, y0), in its body."""
     x1, y1, p1 = link(1)
     x2, y2, p2 = link(2)
     x3, y3, p3 = link(3)
-    printed = dict(joint_constraints())
+    printed = {k: sp.expand(v.xreplace(PAPER_BODY)) for k, v in joint_constraints().items()}
     printed[4] = x1 - l[1] / 2 * sp.cos(p1)
     printed[5] = y1 - l[1] / 2 * sp.sin(p1)
     printed[8] = x3 - l[3] / 2 * sp.cos(p3) - x2 - l[2] / 2 * sp.cos(p3)
@@ -137,10 +142,10 @@ def eq13_angular_momentum(centre=None) -> sp.Expr:
 
 
 def eq14_zmp() -> sp.Expr:
-    """Eq. (14): ZMP at the foot centre (N m).
+    """Eq. (14): ZMP at the foot centre, the sole's centre (N m).
 
     sum I_i phidd_i + sum m_i (-y_i xdd_i + x_i ydd_i) + m_i x_i g = 0, the moment balance about the
-    origin with no ground moment there. The ZMP abscissa is this expression divided by R_y
+    origin (the sole's centre, :func:`foot_constraints`) with no ground moment there. The ZMP abscissa is this expression divided by R_y
     (:func:`zmp_x`).
     """
     total = sp.S.Zero

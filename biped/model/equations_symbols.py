@@ -23,7 +23,26 @@ g = sp.Symbol("g", positive=True)  # m/s^2
 t = sp.Symbol("t", real=True)  # s
 tau = sp.Symbol("tau", real=True)  # s, time since takeoff
 
-CONSTANTS = tuple(l) + tuple(m) + tuple(I) + (g,)  # the order of Parameters.model_constants
+# The general body (MODEL.md, "The general body"; Parameters' fields of the same names): link i's CoM at the
+# fraction com_i of its length from its lower joint and perp_i across it (the foot's: com0 of the sole from
+# the heel, perp0 above the ankle), the ankle ankle_height above the sole, which reaches heel behind and toe
+# ahead of the ankle.
+com = sp.symbols("com0:4", real=True)  # 1
+perp = sp.symbols("perp0:4", real=True)  # m
+ankle_height = sp.Symbol("ankle_height", nonnegative=True)  # m
+heel, toe = sp.symbols("heel toe", nonnegative=True)  # m
+
+CONSTANTS = tuple(l) + tuple(m) + tuple(I) + (g,) + tuple(com) + tuple(perp) + (ankle_height, heel, toe)
+# ^ the order of Parameters.model_constants
+
+#: The paper's body: every CoM at mid-link, on the link; the ankle at the foot's centre, on the sole.
+PAPER_BODY = {**{c: sp.Rational(1, 2) for c in com}, **{e: 0 for e in perp}, ankle_height: 0,
+              heel: l[0] / 2, toe: l[0] / 2}
+
+#: The foot's CoM from the ankle in the foot's frame (along the sole, up), m; (0, 0) in the paper's body.
+FOOT_OFFSET = (com[0] * (heel + toe) - heel, perp[0])
+#: The ankle in stance, m, from the origin at the sole's centre on the ground (eqs. 1-2, 13-14).
+STANCE_ANKLE = ((heel - toe) / 2, ankle_height)
 
 a_cm = sp.Symbol("a_cm", real=True)
 vx_cm, vy_cm = sp.symbols("vx_cm vy_cm", real=True)
@@ -42,6 +61,25 @@ M_TOTAL = sum(m)
 def link(i: int):
     """(x_i, y_i, phi_i) of link i as symbols."""
     return q[3 * i], q[3 * i + 1], q[3 * i + 2]
+
+
+def link_point(i: int, along, across):
+    """(x, y) of the point ``along`` link i and ``across`` it (m, counter-clockwise of its direction) from
+    its CoM: (x_i, y_i) + along (cos phi_i, sin phi_i) + across (-sin phi_i, cos phi_i)."""
+    x, y, phi = link(i)
+    return x + along * sp.cos(phi) - across * sp.sin(phi), y + along * sp.sin(phi) + across * sp.cos(phi)
+
+
+def lower_joint(i: int):
+    """Link i's lower joint (i = 1: the ankle, 2: the knee, 3: the hip) as a point of link i, (x, y), m."""
+    return link_point(i, -com[i] * l[i], -perp[i])
+
+
+def upper_joint(i: int):
+    """Link i's upper joint as a point of link i (i = 0: the ankle, on the foot; 1: the knee; 2: the hip)."""
+    if i == 0:
+        return link_point(0, -FOOT_OFFSET[0], -FOOT_OFFSET[1])
+    return link_point(i, (1 - com[i]) * l[i], -perp[i])
 
 
 def link_velocity(i: int):
@@ -83,7 +121,9 @@ def _reader_names() -> dict:
         x_cm: "x_{cm}", y_cm: "y_{cm}", x_cm0: "x_{cm0}", y_cm0: "y_{cm0}",
         vx_cm0: r"\dot{x}_{cm0}", vy_cm0: r"\dot{y}_{cm0}", d_x0: "d_{x0}", d_y0: "d_{y0}", T_f: "T_f",
         Ts: "T_s", kappa_x: r"\kappa_x", kappa_y: r"\kappa_y", ankle_x: r"x_{\mathrm{ankle}}",
-        ankle_y: r"y_{\mathrm{ankle}}",
+        ankle_y: r"y_{\mathrm{ankle}}", ankle_height: r"h_{\mathrm{ankle}}", heel: r"b_{\mathrm{heel}}",
+        toe: r"f_{\mathrm{toe}}",
+        **{com[i]: rf"c_{i}" for i in range(4)}, **{perp[i]: rf"e_{i}" for i in range(4)},
     })
     return names
 

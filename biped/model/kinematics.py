@@ -14,7 +14,8 @@ from . import samples
 from .parameters import Parameters
 
 #: Fraction of each link length (columns: shank, thigh, torso) from the ankle to each link's centre of
-#: mass (rows: links 1, 2, 3): link i's centre is l1 u1 + ... + l_{i-1} u_{i-1} + (l_i / 2) u_i.
+#: mass (rows: links 1, 2, 3) in the paper's body, every CoM at mid-link: :func:`chain_fractions` with
+#: the defaults of :class:`Parameters`.
 CHAIN = np.array([[0.5, 0.0, 0.0], [1.0, 0.5, 0.0], [1.0, 1.0, 0.5]])
 
 #: Indices of x_i, y_i, phi_i in q (MODEL.md's order of the 12 body coordinates), the one home of these
@@ -28,19 +29,72 @@ ANGLES = PHI[1:]
 RATES = 12
 
 
-def _chain(params: Parameters) -> np.ndarray:
-    return CHAIN * np.asarray(params.lengths[1:])
+def chain_fractions(params: Parameters) -> np.ndarray:
+    """(3, 3): link i's CoM (rows: shank, thigh, torso) from the ankle along each link j (columns), in
+    links' lengths: 1 for the links below it, ``com_i`` for its own, 0 above (CHAIN in the paper's body)."""
+    return np.array([[params.com1, 0.0, 0.0], [1.0, params.com2, 0.0], [1.0, 1.0, params.com3]])
+
+
+def chain(params: Parameters) -> np.ndarray:
+    """(3, 3), m: link i's CoM seen from the ankle is sum_j chain[i, j] u_j + perp_i n_i, with u_j the unit
+    vector along link j and n_i = (-sin phi_i, cos phi_i) across link i (:func:`across`)."""
+    return chain_fractions(params) * np.asarray(params.lengths[1:])
+
+
+def across(params: Parameters) -> np.ndarray:
+    """(3,), m: the shank's, thigh's and torso's CoM offsets across their links (perp1..perp3)."""
+    return np.array([params.perp1, params.perp2, params.perp3])
+
+
+def foot_offset(params: Parameters) -> tuple[float, float]:
+    """The foot's CoM from the ankle in the foot's frame (along the sole, up), m: com0 of the sole from the
+    heel, ``com0 (heel + toe) - heel``, and ``perp0`` above the ankle ((0, 0) in the paper's body)."""
+    return params.com0 * (params.heel + params.toe) - params.heel, params.perp0
+
+
+def stance_ankle(params: Parameters) -> tuple[float, float]:
+    """The ankle in stance, m: ``((heel - toe) / 2, ankle_height)``, the origin at the sole's centre on the
+    ground (the point of eqs. 13-14; (0, 0) in the paper's body)."""
+    return samples.stance_ankle(geometry(params))
+
+
+def support_polygon(params: Parameters) -> tuple[float, float]:
+    """The sole's ends on the ground in stance, m: ``(-(heel + toe) / 2, (heel + toe) / 2)`` about the
+    origin (``(-l0 / 2, l0 / 2)`` in the paper's body)."""
+    half = (params.heel + params.toe) / 2
+    return -half, half
+
+
+def sole_length(params: Parameters) -> float:
+    """heel + toe, m: the support polygon's length (l0 in the paper's body)."""
+    return params.heel + params.toe
+
+
+def geometry(params: Parameters) -> np.ndarray:
+    """(5, 3) float, m: the body as the compiled functions of :mod:`biped.model.samples` take it. Row i of
+    link i: (l_i, along_i, across_i), its CoM ``along_i`` from its lower joint along the link and
+    ``across_i`` across it (foot: :func:`foot_offset` from the ankle); row 4: (heel, toe, ankle_height)."""
+    out = np.empty((5, 3))
+    out[0] = (params.l0, *foot_offset(params))
+    out[1:4, 0] = params.lengths[1:]
+    out[1:4, 1] = np.diag(chain(params))
+    out[1:4, 2] = across(params)
+    out[4] = (params.heel, params.toe, params.ankle_height)
+    return out
 
 
 def body_coordinates(theta, ankle, params: Parameters) -> np.ndarray:
-    """q (N, 12) from joint angles ``theta`` (N, 3), rad, and ankle position (N, 2), m; phi0 = 0."""
+    """q (N, 12) from joint angles ``theta`` (N, 3), rad, and the ankle's position (N, 2), m; phi0 = 0.
+
+    The foot's CoM is the ankle plus :func:`foot_offset`, link i's the ankle plus sum_j chain[i, j] u_j
+    + perp_i n_i (:func:`chain`, :func:`across`)."""
     theta = np.atleast_2d(theta)
     ankle = np.broadcast_to(ankle, (theta.shape[0], 2))
-    L = _chain(params)
+    L, e, (fx, fy) = chain(params), across(params), foot_offset(params)
     q = np.zeros((theta.shape[0], 12))
-    q[:, 0], q[:, 1] = ankle[:, 0], ankle[:, 1]
-    q[:, X[1:]] = ankle[:, :1] + np.cos(theta) @ L.T
-    q[:, Y[1:]] = ankle[:, 1:] + np.sin(theta) @ L.T
+    q[:, 0], q[:, 1] = ankle[:, 0] + fx, ankle[:, 1] + fy
+    q[:, X[1:]] = ankle[:, :1] + np.cos(theta) @ L.T - np.sin(theta) * e
+    q[:, Y[1:]] = ankle[:, 1:] + np.sin(theta) @ L.T + np.cos(theta) * e
     q[:, ANGLES] = theta
     return q
 
@@ -49,11 +103,11 @@ def body_velocities(theta, theta_d, ankle_d, params: Parameters) -> np.ndarray:
     """qd (N, 12) from angles (N, 3), angle rates (N, 3), rad/s, and ankle velocity (N, 2), m/s."""
     theta, theta_d = np.atleast_2d(theta), np.atleast_2d(theta_d)
     ankle_d = np.broadcast_to(ankle_d, (theta.shape[0], 2))
-    L = _chain(params)
+    L, e = chain(params), across(params)
     qd = np.zeros((theta.shape[0], 12))
     qd[:, 0], qd[:, 1] = ankle_d[:, 0], ankle_d[:, 1]
-    qd[:, X[1:]] = ankle_d[:, :1] - (np.sin(theta) * theta_d) @ L.T
-    qd[:, Y[1:]] = ankle_d[:, 1:] + (np.cos(theta) * theta_d) @ L.T
+    qd[:, X[1:]] = ankle_d[:, :1] - (np.sin(theta) * theta_d) @ L.T - np.cos(theta) * theta_d * e
+    qd[:, Y[1:]] = ankle_d[:, 1:] + (np.cos(theta) * theta_d) @ L.T - np.sin(theta) * theta_d * e
     qd[:, ANGLES] = theta_d
     return qd
 
@@ -62,12 +116,12 @@ def body_accelerations(theta, theta_d, theta_dd, ankle_dd, params: Parameters) -
     """qdd (N, 12) from angles, rates, angular accelerations (rad/s^2) and ankle acceleration (m/s^2)."""
     theta, theta_d, theta_dd = (np.atleast_2d(a) for a in (theta, theta_d, theta_dd))
     ankle_dd = np.broadcast_to(ankle_dd, (theta.shape[0], 2))
-    L = _chain(params)
+    L, e = chain(params), across(params)
     s, c, w2 = np.sin(theta), np.cos(theta), theta_d**2
     qdd = np.zeros((theta.shape[0], 12))
     qdd[:, 0], qdd[:, 1] = ankle_dd[:, 0], ankle_dd[:, 1]
-    qdd[:, X[1:]] = ankle_dd[:, :1] - (s * theta_dd + c * w2) @ L.T
-    qdd[:, Y[1:]] = ankle_dd[:, 1:] + (c * theta_dd - s * w2) @ L.T
+    qdd[:, X[1:]] = ankle_dd[:, :1] - (s * theta_dd + c * w2) @ L.T + (s * w2 - c * theta_dd) * e
+    qdd[:, Y[1:]] = ankle_dd[:, 1:] + (c * theta_dd - s * w2) @ L.T - (c * w2 + s * theta_dd) * e
     qdd[:, ANGLES] = theta_dd
     return qdd
 
@@ -78,11 +132,17 @@ def com_weights(params: Parameters) -> np.ndarray:
 
 
 def com_chain(params: Parameters) -> np.ndarray:
-    """The CoM seen from the ankle as a chain, A_j (3,), m: x_cm - x0 = sum_j A_j cos(phi_j) and
-    y_cm - y0 = sum_j A_j sin(phi_j) over the shank, thigh and torso (j = 1, 2, 3), with
-    A_j = sum_i m_i CHAIN[i, j] l_j / M over the links above the ankle (MODEL.md, eqs. (3)-(9))."""
-    lengths = np.asarray(params.lengths[1:], dtype=float)
-    return np.asarray(params.masses[1:], dtype=float) @ (CHAIN * lengths) / params.total_mass
+    """The CoM seen from the ankle as a chain, A_j (3,), m: in the paper's body x_cm - x_ankle =
+    sum_j A_j cos(phi_j) and y_cm - y_ankle = sum_j A_j sin(phi_j) over the shank, thigh and torso
+    (j = 1, 2, 3), with A_j = sum_i m_i chain[i, j] / M over the links above the ankle (MODEL.md, eqs.
+    (3)-(9)). A general body adds sum_j B_j (-sin phi_j, cos phi_j) (:func:`com_across`) and the foot's
+    m0 :func:`foot_offset` / M."""
+    return np.asarray(params.masses[1:], dtype=float) @ chain(params) / params.total_mass
+
+
+def com_across(params: Parameters) -> np.ndarray:
+    """B_j = m_j perp_j / M (3,), m: the CoM offsets' share of the CoM seen from the ankle (:func:`com_chain`)."""
+    return np.asarray(params.masses[1:], dtype=float) * across(params) / params.total_mass
 
 
 def com_sum(values, params: Parameters):
@@ -122,16 +182,40 @@ class CentreOfMassSamples:
         return centre_of_mass(self.qd, self.params)
 
 
+def _point(q, link: int, along: float, up: float) -> np.ndarray:
+    """(N, 2), m: the point ``along`` the link and ``up`` across it (m, counter-clockwise of the link's
+    direction) from link ``link``'s CoM, from q (N, 12)."""
+    phi = q[:, PHI[link]]
+    c, s = np.cos(phi), np.sin(phi)
+    return np.stack([q[:, X[link]] + along * c - up * s, q[:, Y[link]] + along * s + up * c], axis=1)
+
+
 def joint_points(q, params: Parameters) -> dict[str, np.ndarray]:
-    """Ankle, knee, hip and head end of the torso, each (N, 2), m, from q (N, 12)."""
+    """Ankle, knee, hip and head end of the torso, each (N, 2), m, from q (N, 12) (link i's ends are its
+    CoM minus (along_i, across_i) and plus (l_i - along_i, -across_i), :func:`geometry`)."""
     q = np.atleast_2d(q)
-    points = {}
-    for name, link in (("ankle", 1), ("knee", 1), ("hip", 2), ("head", 3)):
-        sign = -1.0 if name == "ankle" else 1.0
-        half = sign * params.lengths[link] / 2
-        phi = q[:, PHI[link]]
-        points[name] = np.stack([q[:, X[link]] + half * np.cos(phi), q[:, Y[link]] + half * np.sin(phi)], axis=1)
+    body = geometry(params)
+    points = {"ankle": _point(q, 1, -body[1, 1], -body[1, 2])}
+    for name, link in (("knee", 1), ("hip", 2), ("head", 3)):
+        points[name] = _point(q, link, body[link, 0] - body[link, 1], -body[link, 2])
     return points
+
+
+def ankle_position(q, params: Parameters) -> np.ndarray:
+    """The ankle, (N, 2), m, from the foot's CoM and angle in q (N, 12): the foot's CoM minus
+    :func:`foot_offset` turned by phi0 (the foot's CoM itself in the paper's body)."""
+    fx, fy = foot_offset(params)
+    return _point(np.atleast_2d(q), 0, -fx, -fy)
+
+
+def sole_points(q, params: Parameters) -> dict[str, np.ndarray]:
+    """The sole's ends, ``heel`` and ``toe``, each (N, 2), m, from q (N, 12): ankle_height below the ankle,
+    heel behind and toe ahead of it along the foot."""
+    q = np.atleast_2d(q)
+    body = geometry(params)
+    fx, fy = body[0, 1], body[0, 2]
+    heel, toe, height = body[4]
+    return {"heel": _point(q, 0, -heel - fx, -height - fy), "toe": _point(q, 0, toe - fx, -height - fy)}
 
 
 def joint_constraint_residuals(q, params: Parameters, phase) -> np.ndarray:
@@ -141,11 +225,11 @@ def joint_constraint_residuals(q, params: Parameters, phase) -> np.ndarray:
     """
     q = np.ascontiguousarray(np.atleast_2d(q), dtype=float)
     stance = np.broadcast_to(np.asarray(phase) == 0, (q.shape[0],)).copy()
-    return samples.constraint_residuals(q, np.asarray(params.lengths, dtype=float), stance)
+    return samples.constraint_residuals(q, geometry(params), stance)
 
 
 def lowest_point_height(q, params: Parameters) -> np.ndarray:
-    """The lowest y of the robot's drawn points (foot ends, joints, head), m, (N,)."""
+    """The lowest y of the robot's drawn points (the sole's ends, joints, head), m, (N,)."""
     q = np.ascontiguousarray(np.atleast_2d(q), dtype=float)
-    heights, _, _ = samples.point_heights(q, np.zeros_like(q), np.zeros_like(q), np.asarray(params.lengths, dtype=float))
+    heights, _, _ = samples.point_heights(q, np.zeros_like(q), np.zeros_like(q), geometry(params))
     return np.min(heights, axis=1)

@@ -26,6 +26,12 @@ MAX_STANCE_STEPS = 1e5
 LENGTHS = ("l0", "l1", "l2", "l3")
 MASSES = ("m0", "m1", "m2", "m3")
 INERTIAS = ("I0", "I1", "I2", "I3")
+#: The general planar body (MODEL.md, "The general body"): per link its CoM's fraction along the link and
+#: offset across it, the ankle's height above the sole and the sole's extent behind and ahead of the ankle.
+COM_FRACTIONS = ("com0", "com1", "com2", "com3")
+COM_OFFSETS = ("perp0", "perp1", "perp2", "perp3")
+SOLE = ("heel", "toe")
+BODY = COM_FRACTIONS + COM_OFFSETS + ("ankle_height",) + SOLE
 
 #: Largest magnitude of each value, in its unit: beyond, the value is a typing slip, not a robot, and
 #: derived quantities (inertias m l^2 / 12, the gap polynomials' kappa d0 / Tf^4) overflow.
@@ -47,10 +53,14 @@ LIMITS = {
     "kappa_y": 100.0,
     "kappa_x": 100.0,
     **dict.fromkeys(("phi1", "phi2", "phi3"), 2 * math.pi),  # rad
+    # a CoM up to ten link lengths beyond either joint, offsets and the foot's extent like a length
+    **dict.fromkeys(COM_FRACTIONS, 10.0),  # 1
+    **dict.fromkeys(COM_OFFSETS + ("ankle_height",) + SOLE, 100.0),  # m
 }
 UNITS = {**dict.fromkeys(LENGTHS, "m"), **dict.fromkeys(MASSES, "kg"), **dict.fromkeys(INERTIAS, "kg m^2"),
          "g": "m/s^2", "Ts": "s", "dt": "s", "kappa_y": "", "kappa_x": "",
-         **dict.fromkeys(("phi1", "phi2", "phi3"), "rad")}
+         **dict.fromkeys(("phi1", "phi2", "phi3"), "rad"), **dict.fromkeys(COM_FRACTIONS, ""),
+         **dict.fromkeys(COM_OFFSETS + ("ankle_height",) + SOLE, "m")}
 
 
 @dataclass(frozen=True)
@@ -63,9 +73,17 @@ class Parameters:
     ``"zero-force"`` (see :mod:`biped.model.profiles`). ``kappa_y``/``kappa_x`` are the gap ratios at the
     apex of the flight (MODEL.md, flight phase). ``dt`` is the largest RK4 step; ``tol`` the largest
     step-doubling error estimate a jump may have (:mod:`biped.engine.jump`), halving dt until it holds.
+
+    The general body (MODEL.md, "The general body"; defaults: the paper's): ``com1``..``com3`` the
+    fraction of link i's length from its lower joint (ankle, knee, hip) to its CoM, ``perp1``..``perp3``
+    the CoM's offset across the link, m, counter-clockwise of its direction (to the left of the link
+    seen from its lower joint); the foot's CoM lies ``com0`` of the way along the sole from the heel to
+    the toe and ``perp0`` m above the ankle. ``ankle_height`` (m) is the ankle above the sole; the sole
+    reaches ``heel`` m behind the ankle and ``toe`` m ahead of it (each l0 / 2 unless given): it is the
+    support polygon, and its centre the stance origin, where eq. (14) puts the ZMP.
     """
 
-    l0: float = 0.2  # m, foot (flat bar centred on the ankle)
+    l0: float = 0.2  # m, foot (its inertia m0 l0^2 / 12 and its sole heel = toe = l0 / 2 unless given)
     l1: float = 0.5  # m, shank
     l2: float = 0.5  # m, thigh
     l3: float = 0.6  # m, torso
@@ -87,6 +105,17 @@ class Parameters:
     phi1: float = CONFIGURATIONS["config1"]["phi1"]  # rad, shank, initial
     phi2: float = CONFIGURATIONS["config1"]["phi2"]  # rad, thigh, initial
     phi3: float = CONFIGURATIONS["config1"]["phi3"]  # rad, torso, initial
+    com0: float = 0.5  # 1, foot: its CoM along the sole, from the heel (0) to the toe (1)
+    com1: float = 0.5  # 1, shank: its CoM along it, from the ankle (0) to the knee (1)
+    com2: float = 0.5  # 1, thigh: from the knee (0) to the hip (1)
+    com3: float = 0.5  # 1, torso: from the hip (0) to the head (1)
+    perp0: float = 0.0  # m, foot: its CoM above the ankle
+    perp1: float = 0.0  # m, shank: its CoM across the link, counter-clockwise of its direction
+    perp2: float = 0.0  # m, thigh: the same
+    perp3: float = 0.0  # m, torso: the same
+    ankle_height: float = 0.0  # m, the ankle above the sole
+    heel: float | None = None  # m, the sole behind the ankle, l0 / 2 unless given
+    toe: float | None = None  # m, the sole ahead of the ankle, l0 / 2 unless given
 
     def __post_init__(self):
         for name in LENGTHS + MASSES + ("g", "Ts", "dt", "tol"):
@@ -101,8 +130,17 @@ class Parameters:
                 object.__setattr__(self, name, value)
             else:
                 object.__setattr__(self, name, _check_positive(name, value))
-        for name in ("kappa_y", "kappa_x", "phi1", "phi2", "phi3"):
+        for name in ("kappa_y", "kappa_x", "phi1", "phi2", "phi3") + COM_FRACTIONS + COM_OFFSETS:
             object.__setattr__(self, name, _check_finite(name, getattr(self, name)))
+        for name in ("ankle_height",) + SOLE:
+            value = getattr(self, name)
+            value = self.l0 / 2 if value is None and name in SOLE else _check_finite(name, value)
+            if value < 0.0:
+                raise ValueError(f"{name}: {getattr(self, name)!r} m must not be negative")
+            object.__setattr__(self, name, value)
+        if not self.heel + self.toe > 0.0:
+            raise ValueError(f"toe: the sole from heel = {self.heel!r} m behind the ankle to toe = {self.toe!r} m "
+                             "ahead of it has no length")
         if not isinstance(self.profile, str) or self.profile not in PROFILES:
             raise ValueError(f"profile: unknown profile {shorten(repr(self.profile))}; "
                              f"expected one of {', '.join(PROFILES)}")
@@ -137,12 +175,16 @@ class Parameters:
     def replace(self, **changes) -> "Parameters":
         """A copy with some values changed (checked like a new object).
 
-        Inertias that were derived from mass and length are derived again from the new values.
+        Inertias that were derived from mass and length, and a sole extent derived from l0, are derived
+        again from the new values.
         """
         values = self.as_dict()
         for name, mass, length in zip(INERTIAS, MASSES, LENGTHS):
             derived = getattr(self, mass) * getattr(self, length) ** 2 / 12.0
             if name not in changes and values[name] == derived:
+                values[name] = None
+        for name in SOLE:  # the sole's extent derived from l0 follows l0
+            if name not in changes and values[name] == self.l0 / 2:
                 values[name] = None
         values.update(changes)
         return type(self).from_dict(values)
@@ -174,9 +216,15 @@ class Parameters:
         return (self.phi1, self.phi2, self.phi3)
 
     @property
+    def body(self) -> tuple[float, ...]:
+        """(com0..com3, perp0..perp3, ankle_height, heel, toe): the general body's values (MODEL.md)."""
+        return tuple(getattr(self, name) for name in BODY)
+
+    @property
     def model_constants(self) -> tuple[float, ...]:
-        """(l0..l3, m0..m3, I0..I3, g): the constants every generated function takes."""
-        return self.lengths + self.masses + self.inertias + (self.g,)
+        """(l0..l3, m0..m3, I0..I3, g, com0..com3, perp0..perp3, ankle_height, heel, toe): the constants
+        every generated function takes (:data:`biped.model.equations.CONSTANTS`)."""
+        return self.lengths + self.masses + self.inertias + (self.g,) + self.body
 
 
 def _check_finite(name, value) -> float:

@@ -17,34 +17,57 @@ from ..jit import jit
 
 
 @jit
+def row_centre_of_mass(q, k, masses):
+    """(x_cm, y_cm), m, of sample k of q (N, 12): sum m_i (x_i, y_i) / m (a rate or acceleration from qd, qdd)."""
+    m = masses[0] + masses[1] + masses[2] + masses[3]
+    return ((masses[0] * q[k, 0] + masses[1] * q[k, 3] + masses[2] * q[k, 6] + masses[3] * q[k, 9]) / m,
+            (masses[0] * q[k, 1] + masses[1] * q[k, 4] + masses[2] * q[k, 7] + masses[3] * q[k, 10]) / m)
+
+
+@jit
 def centre_of_mass(q, masses):
     """(x_cm, y_cm), m, (N, 2): sum m_i (x_i, y_i) / m; also the CoM velocity of qd, acceleration of qdd."""
     n = q.shape[0]
     out = np.empty((n, 2))
-    m = masses[0] + masses[1] + masses[2] + masses[3]
     for k in range(n):
-        out[k, 0] = (masses[0] * q[k, 0] + masses[1] * q[k, 3] + masses[2] * q[k, 6] + masses[3] * q[k, 9]) / m
-        out[k, 1] = (masses[0] * q[k, 1] + masses[1] * q[k, 4] + masses[2] * q[k, 7] + masses[3] * q[k, 10]) / m
+        out[k, 0], out[k, 1] = row_centre_of_mass(q, k, masses)
     return out
 
 
 @jit
-def constraint_residuals(q, lengths, stance):
-    """Residuals of eqs. (1)-(9), (N, 9), m or rad; (1)-(2) bind only where ``stance`` (bool, (N,))."""
-    l1, l2, l3 = lengths[1], lengths[2], lengths[3]
+def stance_ankle(body):
+    """The ankle in stance, m, from the origin at the sole's centre: ((heel - toe) / 2, ankle_height), from
+    ``body`` (:func:`biped.model.kinematics.geometry`)."""
+    return (body[4, 0] - body[4, 1]) / 2, body[4, 2]
+
+
+@jit
+def constraint_residuals(q, body, stance):
+    """Residuals of eqs. (1)-(9), (N, 9), m or rad; (1)-(2) bind only where ``stance`` (bool, (N,)).
+
+    ``body`` is :func:`biped.model.kinematics.geometry` (5, 3): link i's CoM lies along_i = body[i, 1] from
+    its lower joint along the link and across_i = body[i, 2] across it; the foot's CoM (body[0, 1],
+    body[0, 2]) from the ankle, which in stance is at ((heel - toe) / 2, ankle_height) (body[4]).
+    """
+    l1, l2 = body[1, 0], body[2, 0]
+    a0, a1, a2, a3 = body[0, 1], body[1, 1], body[2, 1], body[3, 1]
+    e0, e1, e2, e3 = body[0, 2], body[1, 2], body[2, 2], body[3, 2]
+    ankle_x, ankle_y = stance_ankle(body)
+    foot_x, foot_y = ankle_x + a0, ankle_y + e0
     out = np.empty((q.shape[0], 9))
     for k in range(q.shape[0]):
         x0, y0, p0, x1, y1, p1, x2, y2, p2, x3, y3, p3 = (q[k, 0], q[k, 1], q[k, 2], q[k, 3], q[k, 4], q[k, 5],
                                                           q[k, 6], q[k, 7], q[k, 8], q[k, 9], q[k, 10], q[k, 11])
-        out[k, 0] = x0 if stance[k] else 0.0
-        out[k, 1] = y0 if stance[k] else 0.0
+        c0, s0 = math.cos(p0), math.sin(p0)
+        out[k, 0] = x0 - foot_x if stance[k] else 0.0
+        out[k, 1] = y0 - foot_y if stance[k] else 0.0
         out[k, 2] = p0
-        out[k, 3] = x1 - l1 / 2 * math.cos(p1) - x0
-        out[k, 4] = y1 - l1 / 2 * math.sin(p1) - y0
-        out[k, 5] = x2 - l2 / 2 * math.cos(p2) - x1 - l1 / 2 * math.cos(p1)
-        out[k, 6] = y2 - l2 / 2 * math.sin(p2) - y1 - l1 / 2 * math.sin(p1)
-        out[k, 7] = x3 - l3 / 2 * math.cos(p3) - x2 - l2 / 2 * math.cos(p2)
-        out[k, 8] = y3 - l3 / 2 * math.sin(p3) - y2 - l2 / 2 * math.sin(p2)
+        out[k, 3] = x1 - a1 * math.cos(p1) + e1 * math.sin(p1) - x0 + a0 * c0 - e0 * s0
+        out[k, 4] = y1 - a1 * math.sin(p1) - e1 * math.cos(p1) - y0 + a0 * s0 + e0 * c0
+        out[k, 5] = x2 - a2 * math.cos(p2) + e2 * math.sin(p2) - x1 - (l1 - a1) * math.cos(p1) - e1 * math.sin(p1)
+        out[k, 6] = y2 - a2 * math.sin(p2) - e2 * math.cos(p2) - y1 - (l1 - a1) * math.sin(p1) + e1 * math.cos(p1)
+        out[k, 7] = x3 - a3 * math.cos(p3) + e3 * math.sin(p3) - x2 - (l2 - a2) * math.cos(p2) - e2 * math.sin(p2)
+        out[k, 8] = y3 - a3 * math.sin(p3) - e3 * math.cos(p3) - y2 - (l2 - a2) * math.sin(p2) + e2 * math.cos(p2)
     return out
 
 
@@ -53,23 +76,26 @@ POINTS = ("toe", "heel", "ankle", "knee", "hip", "head")
 
 
 @jit
-def point_heights(q, qd, qdd, lengths):
-    """Heights (m), their rates (m/s) and second rates (m/s^2) of :data:`POINTS`, each (N, 6): the foot's
-    two ends, the ankle (link 1's lower end), the knee, the hip and the head (link i's ends at its
-    centre -/+ (l_i/2) u_i)."""
+def point_heights(q, qd, qdd, body):
+    """Heights (m), their rates (m/s) and second rates (m/s^2) of :data:`POINTS`, each (N, 6): the sole's
+    two ends, the ankle (link 1's lower end), the knee, the hip and the head. Each is a point (r, p) of a
+    link's frame from its CoM (r along the link, p across it; ``body`` as in :func:`constraint_residuals`),
+    at height y_i + r sin(phi_i) + p cos(phi_i)."""
     n = q.shape[0]
     y, yd, ydd = np.empty((n, 6)), np.empty((n, 6)), np.empty((n, 6))
-    ends = ((0, lengths[0] / 2), (0, -lengths[0] / 2), (1, -lengths[1] / 2), (1, lengths[1] / 2),
-            (2, lengths[2] / 2), (3, lengths[3] / 2))
+    sole = -body[4, 2] - body[0, 2]  # the sole across the foot from its CoM
+    ends = ((0, body[4, 1] - body[0, 1], sole), (0, -body[4, 0] - body[0, 1], sole), (1, -body[1, 1], -body[1, 2]),
+            (1, body[1, 0] - body[1, 1], -body[1, 2]), (2, body[2, 0] - body[2, 1], -body[2, 2]),
+            (3, body[3, 0] - body[3, 1], -body[3, 2]))
     for k in range(n):
         s = (math.sin(q[k, 2]), math.sin(q[k, 5]), math.sin(q[k, 8]), math.sin(q[k, 11]))  # once per link
         c = (math.cos(q[k, 2]), math.cos(q[k, 5]), math.cos(q[k, 8]), math.cos(q[k, 11]))
         for j in range(6):
-            link, r = ends[j]
+            link, r, p = ends[j]
             w, a = qd[k, 3 * link + 2], qdd[k, 3 * link + 2]
-            y[k, j] = q[k, 3 * link + 1] + r * s[link]
-            yd[k, j] = qd[k, 3 * link + 1] + r * c[link] * w
-            ydd[k, j] = qdd[k, 3 * link + 1] + r * (c[link] * a - s[link] * w * w)
+            y[k, j] = q[k, 3 * link + 1] + r * s[link] + p * c[link]
+            yd[k, j] = qd[k, 3 * link + 1] + r * c[link] * w - p * s[link] * w
+            ydd[k, j] = qdd[k, 3 * link + 1] + r * (c[link] * a - s[link] * w * w) - p * (s[link] * a + c[link] * w * w)
     return y, yd, ydd
 
 

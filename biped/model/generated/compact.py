@@ -2,7 +2,7 @@
 
 The reduced systems of ``scalar.py`` in compact form, for the compiled kernel (:mod:`biped.engine.kernel`):
 each entry reduced modulo sin^2 + cos^2 = 1 and collected by the coefficients that depend only on the
-robot, which ``reduced_constants(c)`` computes once (``c`` the constants l0..l3, m0..m3, I0..I3, g).
+robot, which ``reduced_constants(c)`` computes once (``c`` the constants of Parameters.model_constants).
 Arguments: ``s``, ``c`` the sines and cosines of the joint angles (phi1, phi2, phi3), ``thd`` their rates,
 ``k`` = ``reduced_constants(c)``. Returns the flat tuple (A row by row, then b), the same A x = b as the
 function of the same name in ``scalar.py``.
@@ -11,36 +11,73 @@ function of the same name in ``scalar.py``.
 
 def reduced_constants(c):
     """The robot-only coefficients ``k`` of the compact reduced systems, from the constants ``c``."""
-    l0, l1, l2, l3, m0, m1, m2, m3, I0, I1, I2, I3, g = c
+    l0, l1, l2, l3, m0, m1, m2, m3, I0, I1, I2, I3, g, com0, com1, com2, com3, perp0, perp1, perp2, perp3, ankle_height, heel, toe = c
     return (
-        (1/2)*l1*(m1 + 2*m2 + 2*m3),  # k0
-        (1/2)*l2*(m2 + 2*m3),  # k1
-        (1/2)*l3*m3,  # k2
-        (1/4)*l1*l2*(m2 + 2*m3)*(m1 + 2*m2 + 2*m3)/(m0 + m1 + m2 + m3),  # k3
-        (1/4)*l1*l3*m3*(m1 + 2*m2 + 2*m3)/(m0 + m1 + m2 + m3),  # k4
-        (1/4)*l1**2*(m1 + 2*m2 + 2*m3)**2/(m0 + m1 + m2 + m3),  # k5
-        (1/4)*l2*l3*m3*(m2 + 2*m3)/(m0 + m1 + m2 + m3),  # k6
-        (1/4)*l2**2*(m2 + 2*m3)**2/(m0 + m1 + m2 + m3),  # k7
-        (1/4)*l3**2*m3**2/(m0 + m1 + m2 + m3),  # k8
-        (1/2)*l1*l2*(m2 + 2*m3),  # k9
-        (1/2)*l1*l3*m3,  # k10
-        I1 + (1/4)*l1**2*m1 + l1**2*m2 + l1**2*m3,  # k11
-        (1/2)*l2*l3*m3,  # k12
-        I2 + (1/4)*l2**2*m2 + l2**2*m3,  # k13
-        I3 + (1/4)*l3**2*m3,  # k14
-        m0 + m1 + m2 + m3,  # k15
-        (1/2)*g*l1*(m1 + 2*m2 + 2*m3),  # k16
-        (1/2)*g*l2*(m2 + 2*m3),  # k17
-        (1/2)*g*l3*m3,  # k18
-        (1/2)*l1*(m1 + 2*m2 + 2*m3)/(m0 + m1 + m2 + m3),  # k19
-        (1/2)*l2*(m2 + 2*m3)/(m0 + m1 + m2 + m3),  # k20
-        (1/2)*l3*m3/(m0 + m1 + m2 + m3),  # k21
-        (1/4)*l1*l2*(2*m0 + m1)*(m2 + 2*m3)/(m0 + m1 + m2 + m3),  # k22
-        (1/4)*l1*l3*m3*(2*m0 + m1)/(m0 + m1 + m2 + m3),  # k23
-        (1/4)*(4*I1*m0 + 4*I1*m1 + 4*I1*m2 + 4*I1*m3 + l1**2*m0*m1 + 4*l1**2*m0*m2 + 4*l1**2*m0*m3 + l1**2*m1*m2 + l1**2*m1*m3)/(m0 + m1 + m2 + m3),  # k24
-        (1/4)*l2*l3*m3*(2*m0 + 2*m1 + m2)/(m0 + m1 + m2 + m3),  # k25
-        (1/4)*(4*I2*m0 + 4*I2*m1 + 4*I2*m2 + 4*I2*m3 + l2**2*m0*m2 + 4*l2**2*m0*m3 + l2**2*m1*m2 + 4*l2**2*m1*m3 + l2**2*m2*m3)/(m0 + m1 + m2 + m3),  # k26
-        (1/4)*(4*I3*m0 + 4*I3*m1 + 4*I3*m2 + 4*I3*m3 + l3**2*m0*m3 + l3**2*m1*m3 + l3**2*m2*m3)/(m0 + m1 + m2 + m3),  # k27
+        m1*perp1,  # k0
+        l1*(com1*m1 + m2 + m3),  # k1
+        m2*perp2,  # k2
+        l2*(com2*m2 + m3),  # k3
+        m3*perp3,  # k4
+        com3*l3*m3,  # k5
+        (com1*com2*l1*l2*m1*m2 + com1*l1*l2*m1*m3 + com2*l1*l2*m2**2 + com2*l1*l2*m2*m3 + l1*l2*m2*m3 + l1*l2*m3**2 + m1*m2*perp1*perp2)/(m0 + m1 + m2 + m3),  # k6
+        m3*(com1*com3*l1*l3*m1 + com3*l1*l3*m2 + com3*l1*l3*m3 + m1*perp1*perp3)/(m0 + m1 + m2 + m3),  # k7
+        (com1*l1*m1*m2*perp2 - com2*l2*m1*m2*perp1 + l1*m2**2*perp2 + l1*m2*m3*perp2 - l2*m1*m3*perp1)/(m0 + m1 + m2 + m3),  # k8
+        m3*(com1*l1*m1*perp3 - com3*l3*m1*perp1 + l1*m2*perp3 + l1*m3*perp3)/(m0 + m1 + m2 + m3),  # k9
+        (1/2)*(2*ankle_height*com1*l1*m0*m1 + 2*ankle_height*com1*l1*m1**2 + 2*ankle_height*com1*l1*m1*m2 + 2*ankle_height*com1*l1*m1*m3 + 2*ankle_height*l1*m0*m2 + 2*ankle_height*l1*m0*m3 + 2*ankle_height*l1*m1*m2 + 2*ankle_height*l1*m1*m3 + 2*ankle_height*l1*m2**2 + 4*ankle_height*l1*m2*m3 + 2*ankle_height*l1*m3**2 - 2*com0*heel*m0*m1*perp1 - 2*com0*m0*m1*perp1*toe + 2*com1*l1*m0*m1*perp0 + heel*m0*m1*perp1 - heel*m1**2*perp1 - heel*m1*m2*perp1 - heel*m1*m3*perp1 + 2*l1*m0*m2*perp0 + 2*l1*m0*m3*perp0 + m0*m1*perp1*toe + m1**2*perp1*toe + m1*m2*perp1*toe + m1*m3*perp1*toe)/(m0 + m1 + m2 + m3),  # k10
+        (1/2)*(2*ankle_height*m0*m1*perp1 + 2*ankle_height*m1**2*perp1 + 2*ankle_height*m1*m2*perp1 + 2*ankle_height*m1*m3*perp1 + 2*com0*com1*heel*l1*m0*m1 + 2*com0*com1*l1*m0*m1*toe + 2*com0*heel*l1*m0*m2 + 2*com0*heel*l1*m0*m3 + 2*com0*l1*m0*m2*toe + 2*com0*l1*m0*m3*toe - com1*heel*l1*m0*m1 + com1*heel*l1*m1**2 + com1*heel*l1*m1*m2 + com1*heel*l1*m1*m3 - com1*l1*m0*m1*toe - com1*l1*m1**2*toe - com1*l1*m1*m2*toe - com1*l1*m1*m3*toe - heel*l1*m0*m2 - heel*l1*m0*m3 + heel*l1*m1*m2 + heel*l1*m1*m3 + heel*l1*m2**2 + 2*heel*l1*m2*m3 + heel*l1*m3**2 - l1*m0*m2*toe - l1*m0*m3*toe - l1*m1*m2*toe - l1*m1*m3*toe - l1*m2**2*toe - 2*l1*m2*m3*toe - l1*m3**2*toe + 2*m0*m1*perp0*perp1)/(m0 + m1 + m2 + m3),  # k11
+        (com1**2*l1**2*m1**2 + 2*com1*l1**2*m1*m2 + 2*com1*l1**2*m1*m3 + l1**2*m2**2 + 2*l1**2*m2*m3 + l1**2*m3**2 + m1**2*perp1**2)/(m0 + m1 + m2 + m3),  # k12
+        m3*(com2*com3*l2*l3*m2 + com3*l2*l3*m3 + m2*perp2*perp3)/(m0 + m1 + m2 + m3),  # k13
+        m3*(com2*l2*m2*perp3 - com3*l3*m2*perp2 + l2*m3*perp3)/(m0 + m1 + m2 + m3),  # k14
+        (1/2)*(2*ankle_height*com2*l2*m0*m2 + 2*ankle_height*com2*l2*m1*m2 + 2*ankle_height*com2*l2*m2**2 + 2*ankle_height*com2*l2*m2*m3 + 2*ankle_height*l2*m0*m3 + 2*ankle_height*l2*m1*m3 + 2*ankle_height*l2*m2*m3 + 2*ankle_height*l2*m3**2 - 2*com0*heel*m0*m2*perp2 - 2*com0*m0*m2*perp2*toe + 2*com2*l2*m0*m2*perp0 + heel*m0*m2*perp2 - heel*m1*m2*perp2 - heel*m2**2*perp2 - heel*m2*m3*perp2 + 2*l2*m0*m3*perp0 + m0*m2*perp2*toe + m1*m2*perp2*toe + m2**2*perp2*toe + m2*m3*perp2*toe)/(m0 + m1 + m2 + m3),  # k15
+        (1/2)*(2*ankle_height*m0*m2*perp2 + 2*ankle_height*m1*m2*perp2 + 2*ankle_height*m2**2*perp2 + 2*ankle_height*m2*m3*perp2 + 2*com0*com2*heel*l2*m0*m2 + 2*com0*com2*l2*m0*m2*toe + 2*com0*heel*l2*m0*m3 + 2*com0*l2*m0*m3*toe - com2*heel*l2*m0*m2 + com2*heel*l2*m1*m2 + com2*heel*l2*m2**2 + com2*heel*l2*m2*m3 - com2*l2*m0*m2*toe - com2*l2*m1*m2*toe - com2*l2*m2**2*toe - com2*l2*m2*m3*toe - heel*l2*m0*m3 + heel*l2*m1*m3 + heel*l2*m2*m3 + heel*l2*m3**2 - l2*m0*m3*toe - l2*m1*m3*toe - l2*m2*m3*toe - l2*m3**2*toe + 2*m0*m2*perp0*perp2)/(m0 + m1 + m2 + m3),  # k16
+        (com2**2*l2**2*m2**2 + 2*com2*l2**2*m2*m3 + l2**2*m3**2 + m2**2*perp2**2)/(m0 + m1 + m2 + m3),  # k17
+        (1/2)*m3*(2*ankle_height*com3*l3*m0 + 2*ankle_height*com3*l3*m1 + 2*ankle_height*com3*l3*m2 + 2*ankle_height*com3*l3*m3 - 2*com0*heel*m0*perp3 - 2*com0*m0*perp3*toe + 2*com3*l3*m0*perp0 + heel*m0*perp3 - heel*m1*perp3 - heel*m2*perp3 - heel*m3*perp3 + m0*perp3*toe + m1*perp3*toe + m2*perp3*toe + m3*perp3*toe)/(m0 + m1 + m2 + m3),  # k18
+        (1/2)*m3*(2*ankle_height*m0*perp3 + 2*ankle_height*m1*perp3 + 2*ankle_height*m2*perp3 + 2*ankle_height*m3*perp3 + 2*com0*com3*heel*l3*m0 + 2*com0*com3*l3*m0*toe - com3*heel*l3*m0 + com3*heel*l3*m1 + com3*heel*l3*m2 + com3*heel*l3*m3 - com3*l3*m0*toe - com3*l3*m1*toe - com3*l3*m2*toe - com3*l3*m3*toe + 2*m0*perp0*perp3)/(m0 + m1 + m2 + m3),  # k19
+        m3**2*(com3**2*l3**2 + perp3**2)/(m0 + m1 + m2 + m3),  # k20
+        l1*l2*(com2*m2 + m3),  # k21
+        com3*l1*l3*m3,  # k22
+        l1*m2*perp2,  # k23
+        l1*m3*perp3,  # k24
+        ankle_height*com1*l1*m1 + ankle_height*l1*m2 + ankle_height*l1*m3 - 1/2*heel*m1*perp1 + (1/2)*m1*perp1*toe,  # k25
+        ankle_height*m1*perp1 + (1/2)*com1*heel*l1*m1 - 1/2*com1*l1*m1*toe + (1/2)*heel*l1*m2 + (1/2)*heel*l1*m3 - 1/2*l1*m2*toe - 1/2*l1*m3*toe,  # k26
+        I1 + com1**2*l1**2*m1 + l1**2*m2 + l1**2*m3 + m1*perp1**2,  # k27
+        com3*l2*l3*m3,  # k28
+        l2*m3*perp3,  # k29
+        ankle_height*com2*l2*m2 + ankle_height*l2*m3 - 1/2*heel*m2*perp2 + (1/2)*m2*perp2*toe,  # k30
+        ankle_height*m2*perp2 + (1/2)*com2*heel*l2*m2 - 1/2*com2*l2*m2*toe + (1/2)*heel*l2*m3 - 1/2*l2*m3*toe,  # k31
+        I2 + com2**2*l2**2*m2 + l2**2*m3 + m2*perp2**2,  # k32
+        (1/2)*m3*(2*ankle_height*com3*l3 - heel*perp3 + perp3*toe),  # k33
+        (1/2)*m3*(2*ankle_height*perp3 + com3*heel*l3 - com3*l3*toe),  # k34
+        I3 + com3**2*l3**2*m3 + m3*perp3**2,  # k35
+        m0 + m1 + m2 + m3,  # k36
+        g*m1*perp1,  # k37
+        g*m2*perp2,  # k38
+        g*m3*perp3,  # k39
+        g*l1*(com1*m1 + m2 + m3),  # k40
+        g*l2*(com2*m2 + m3),  # k41
+        com3*g*l3*m3,  # k42
+        (1/2)*g*(2*com0*heel*m0 + 2*com0*m0*toe - heel*m0 + heel*m1 + heel*m2 + heel*m3 - m0*toe - m1*toe - m2*toe - m3*toe),  # k43
+        l1*(com1*m1 + m2 + m3)/(m0 + m1 + m2 + m3),  # k44
+        m1*perp1/(m0 + m1 + m2 + m3),  # k45
+        l2*(com2*m2 + m3)/(m0 + m1 + m2 + m3),  # k46
+        m2*perp2/(m0 + m1 + m2 + m3),  # k47
+        com3*l3*m3/(m0 + m1 + m2 + m3),  # k48
+        m3*perp3/(m0 + m1 + m2 + m3),  # k49
+        (-com1*com2*l1*l2*m1*m2 - com1*l1*l2*m1*m3 + com2*l1*l2*m0*m2 + com2*l1*l2*m1*m2 + l1*l2*m0*m3 + l1*l2*m1*m3 - m1*m2*perp1*perp2)/(m0 + m1 + m2 + m3),  # k50
+        m3*(-com1*com3*l1*l3*m1 + com3*l1*l3*m0 + com3*l1*l3*m1 - m1*perp1*perp3)/(m0 + m1 + m2 + m3),  # k51
+        (-com1*l1*m1*m2*perp2 + com2*l2*m1*m2*perp1 + l1*m0*m2*perp2 + l1*m1*m2*perp2 + l2*m1*m3*perp1)/(m0 + m1 + m2 + m3),  # k52
+        m3*(-com1*l1*m1*perp3 + com3*l3*m1*perp1 + l1*m0*perp3 + l1*m1*perp3)/(m0 + m1 + m2 + m3),  # k53
+        m0*(-com0*heel*m1*perp1 - com0*m1*perp1*toe + com1*l1*m1*perp0 + heel*m1*perp1 + l1*m2*perp0 + l1*m3*perp0)/(m0 + m1 + m2 + m3),  # k54
+        m0*(com0*com1*heel*l1*m1 + com0*com1*l1*m1*toe + com0*heel*l1*m2 + com0*heel*l1*m3 + com0*l1*m2*toe + com0*l1*m3*toe - com1*heel*l1*m1 - heel*l1*m2 - heel*l1*m3 + m1*perp0*perp1)/(m0 + m1 + m2 + m3),  # k55
+        (I1*m0 + I1*m1 + I1*m2 + I1*m3 + com1**2*l1**2*m0*m1 + com1**2*l1**2*m1*m2 + com1**2*l1**2*m1*m3 - 2*com1*l1**2*m1*m2 - 2*com1*l1**2*m1*m3 + l1**2*m0*m2 + l1**2*m0*m3 + l1**2*m1*m2 + l1**2*m1*m3 + m0*m1*perp1**2 + m1*m2*perp1**2 + m1*m3*perp1**2)/(m0 + m1 + m2 + m3),  # k56
+        m3*(-com2*com3*l2*l3*m2 + com3*l2*l3*m0 + com3*l2*l3*m1 + com3*l2*l3*m2 - m2*perp2*perp3)/(m0 + m1 + m2 + m3),  # k57
+        m3*(-com2*l2*m2*perp3 + com3*l3*m2*perp2 + l2*m0*perp3 + l2*m1*perp3 + l2*m2*perp3)/(m0 + m1 + m2 + m3),  # k58
+        m0*(-com0*heel*m2*perp2 - com0*m2*perp2*toe + com2*l2*m2*perp0 + heel*m2*perp2 + l2*m3*perp0)/(m0 + m1 + m2 + m3),  # k59
+        m0*(com0*com2*heel*l2*m2 + com0*com2*l2*m2*toe + com0*heel*l2*m3 + com0*l2*m3*toe - com2*heel*l2*m2 - heel*l2*m3 + m2*perp0*perp2)/(m0 + m1 + m2 + m3),  # k60
+        (I2*m0 + I2*m1 + I2*m2 + I2*m3 + com2**2*l2**2*m0*m2 + com2**2*l2**2*m1*m2 + com2**2*l2**2*m2*m3 - 2*com2*l2**2*m2*m3 + l2**2*m0*m3 + l2**2*m1*m3 + l2**2*m2*m3 + m0*m2*perp2**2 + m1*m2*perp2**2 + m2*m3*perp2**2)/(m0 + m1 + m2 + m3),  # k61
+        m0*m3*(-com0*heel*perp3 - com0*perp3*toe + com3*l3*perp0 + heel*perp3)/(m0 + m1 + m2 + m3),  # k62
+        m0*m3*(com0*com3*heel*l3 + com0*com3*l3*toe - com3*heel*l3 + perp0*perp3)/(m0 + m1 + m2 + m3),  # k63
+        (I3*m0 + I3*m1 + I3*m2 + I3*m3 + com3**2*l3**2*m0*m3 + com3**2*l3**2*m1*m3 + com3**2*l3**2*m2*m3 + m0*m3*perp3**2 + m1*m3*perp3**2 + m2*m3*perp3**2)/(m0 + m1 + m2 + m3),  # k64
     )
 
 
@@ -49,40 +86,49 @@ def stance_reduced(s, c, thd, a_cm, k):
     s1, s2, s3 = s
     c1, c2, c3 = c
     phi1_d, phi2_d, phi3_d = thd
-    k0, k1, k2, k3, k4, k5, k6, k7, k8, k9, k10, k11, k12, k13, k14, k15, k16, k17, k18, k19, k20, k21, k22, k23, k24, k25, k26, k27 = k
+    k0, k1, k2, k3, k4, k5, k6, k7, k8, k9, k10, k11, k12, k13, k14, k15, k16, k17, k18, k19, k20, k21, k22, k23, k24, k25, k26, k27, k28, k29, k30, k31, k32, k33, k34, k35, k36, k37, k38, k39, k40, k41, k42, k43, k44, k45, k46, k47, k48, k49, k50, k51, k52, k53, k54, k55, k56, k57, k58, k59, k60, k61, k62, k63, k64 = k
     x0 = c1*c2 + s1*s2
-    x1 = k3*x0
-    x2 = c1*c3 + s1*s3
-    x3 = k4*x2
-    x4 = c2*c3 + s2*s3
-    x5 = k6*x4
-    x6 = k10*x2
-    x7 = k9*x0
-    x8 = k12*x4
-    x9 = phi1_d + phi2_d
-    x10 = phi1_d - phi2_d
-    x11 = -c1*s2 + c2*s1
-    x12 = phi1_d + phi3_d
-    x13 = -phi3_d
-    x14 = phi1_d + x13
-    x15 = -c1*s3 + c3*s1
-    x16 = phi2_d + phi3_d
-    x17 = phi2_d + x13
-    x18 = -c2*s3 + c3*s2
-    x19 = c1*k16 + c2*k17 + c3*k18
+    x1 = -c1*s2 + c2*s1
+    x2 = k6*x0 + k8*x1
+    x3 = c1*c3 + s1*s3
+    x4 = -c1*s3 + c3*s1
+    x5 = k7*x3 + k9*x4
+    x6 = c2*c3 + s2*s3
+    x7 = -c2*s3 + c3*s2
+    x8 = k13*x6 + k14*x7
+    x9 = k21*x0 + k23*x1
+    x10 = k22*x3 + k24*x4
+    x11 = k28*x6 + k29*x7
+    x12 = phi1_d**2
+    x13 = c1*x12
+    x14 = phi2_d**2
+    x15 = c2*x14
+    x16 = phi3_d**2
+    x17 = c3*x16
+    x18 = phi2_d + phi3_d
+    x19 = -phi3_d
+    x20 = phi2_d + x19
+    x21 = x18*x20*x6
+    x22 = phi1_d + phi2_d
+    x23 = phi1_d - phi2_d
+    x24 = x0*x22*x23
+    x25 = phi1_d + phi3_d
+    x26 = phi1_d + x19
+    x27 = x25*x26*x3
+    x28 = c1*k40 + c2*k41 + c3*k42 - k37*s1 - k38*s2 - k39*s3 + k43
     return (
-        c1*k0,
-        c2*k1,
-        c3*k2,
-        k5 + x1 + x3,
-        k7 + x1 + x5,
-        k8 + x3 + x5,
-        k11 + x6 + x7,
-        k13 + x7 + x8,
-        k14 + x6 + x8,
-        a_cm*k15 + k0*phi1_d**2*s1 + k1*phi2_d**2*s2 + k2*phi3_d**2*s3,
-        k3*x10*x11*x9 + k4*x12*x14*x15 + k6*x16*x17*x18 - x19,
-        k10*x12*x14*x15 + k12*x16*x17*x18 + k9*x10*x11*x9 - x19,
+        c1*k1 - k0*s1,
+        c2*k3 - k2*s2,
+        c3*k5 - k4*s3,
+        c1*k11 + k10*s1 + k12 + x2 + x5,
+        c2*k16 + k15*s2 + k17 + x2 + x8,
+        c3*k19 + k18*s3 + k20 + x5 + x8,
+        c1*k26 + k25*s1 + k27 + x10 + x9,
+        c2*k31 + k30*s2 + k32 + x11 + x9,
+        c3*k34 + k33*s3 + k35 + x10 + x11,
+        a_cm*k36 + k0*x13 + k1*s1*x12 + k2*x15 + k3*s2*x14 + k4*x17 + k5*s3*x16,
+        -k10*x13 + k11*s1*x12 + k13*x18*x20*x7 - k14*x21 - k15*x15 + k16*s2*x14 - k18*x17 + k19*s3*x16 + k6*x1*x22*x23 + k7*x25*x26*x4 - k8*x24 - k9*x27 - x28,
+        k21*x1*x22*x23 + k22*x25*x26*x4 - k23*x24 - k24*x27 - k25*x13 + k26*s1*x12 + k28*x18*x20*x7 - k29*x21 - k30*x15 + k31*s2*x14 - k33*x17 + k34*s3*x16 - x28,
     )
 
 
@@ -90,20 +136,20 @@ def flight_reduced(s, c, gx_d, gy_d, k):
     """Flight phase in the joint angles, M(th) thd = c, rows (17)-(19)' (18)-(20)' (21)."""
     s1, s2, s3 = s
     c1, c2, c3 = c
-    k0, k1, k2, k3, k4, k5, k6, k7, k8, k9, k10, k11, k12, k13, k14, k15, k16, k17, k18, k19, k20, k21, k22, k23, k24, k25, k26, k27 = k
-    x0 = k22*(c1*c2 + s1*s2)
-    x1 = k23*(c1*c3 + s1*s3)
-    x2 = k25*(c2*c3 + s2*s3)
+    k0, k1, k2, k3, k4, k5, k6, k7, k8, k9, k10, k11, k12, k13, k14, k15, k16, k17, k18, k19, k20, k21, k22, k23, k24, k25, k26, k27, k28, k29, k30, k31, k32, k33, k34, k35, k36, k37, k38, k39, k40, k41, k42, k43, k44, k45, k46, k47, k48, k49, k50, k51, k52, k53, k54, k55, k56, k57, k58, k59, k60, k61, k62, k63, k64 = k
+    x0 = k50*(c1*c2 + s1*s2) + k52*(-c1*s2 + c2*s1)
+    x1 = k51*(c1*c3 + s1*s3) + k53*(-c1*s3 + c3*s1)
+    x2 = k57*(c2*c3 + s2*s3) + k58*(-c2*s3 + c3*s2)
     return (
-        -k19*s1,
-        -k20*s2,
-        -k21*s3,
-        c1*k19,
-        c2*k20,
-        c3*k21,
-        k24 + x0 + x1,
-        k26 + x0 + x2,
-        k27 + x1 + x2,
+        -c1*k45 - k44*s1,
+        -c2*k47 - k46*s2,
+        -c3*k49 - k48*s3,
+        c1*k44 - k45*s1,
+        c2*k46 - k47*s2,
+        c3*k48 - k49*s3,
+        -c1*k55 - k54*s1 + k56 + x0 + x1,
+        -c2*k60 - k59*s2 + k61 + x0 + x2,
+        -c3*k63 - k62*s3 + k64 + x1 + x2,
         gx_d,
         gy_d,
         0,
@@ -115,31 +161,46 @@ def flight_reduced_acceleration(s, c, thd, gx_dd, gy_dd, k):
     s1, s2, s3 = s
     c1, c2, c3 = c
     phi1_d, phi2_d, phi3_d = thd
-    k0, k1, k2, k3, k4, k5, k6, k7, k8, k9, k10, k11, k12, k13, k14, k15, k16, k17, k18, k19, k20, k21, k22, k23, k24, k25, k26, k27 = k
-    x0 = k19*s1
-    x1 = k20*s2
-    x2 = k21*s3
-    x3 = c1*k19
-    x4 = c2*k20
-    x5 = c3*k21
-    x6 = k22*(c1*c2 + s1*s2)
-    x7 = k23*(c1*c3 + s1*s3)
-    x8 = k25*(c2*c3 + s2*s3)
-    x9 = phi1_d**2
-    x10 = phi2_d**2
-    x11 = phi3_d**2
-    x12 = -phi3_d
+    k0, k1, k2, k3, k4, k5, k6, k7, k8, k9, k10, k11, k12, k13, k14, k15, k16, k17, k18, k19, k20, k21, k22, k23, k24, k25, k26, k27, k28, k29, k30, k31, k32, k33, k34, k35, k36, k37, k38, k39, k40, k41, k42, k43, k44, k45, k46, k47, k48, k49, k50, k51, k52, k53, k54, k55, k56, k57, k58, k59, k60, k61, k62, k63, k64 = k
+    x0 = c1*k45
+    x1 = k44*s1
+    x2 = c2*k47
+    x3 = k46*s2
+    x4 = c3*k49
+    x5 = k48*s3
+    x6 = c1*k44
+    x7 = k45*s1
+    x8 = c2*k46
+    x9 = k47*s2
+    x10 = c3*k48
+    x11 = k49*s3
+    x12 = c1*c2 + s1*s2
+    x13 = -c1*s2 + c2*s1
+    x14 = k50*x12 + k52*x13
+    x15 = c1*c3 + s1*s3
+    x16 = -c1*s3 + c3*s1
+    x17 = k51*x15 + k53*x16
+    x18 = c2*c3 + s2*s3
+    x19 = -c2*s3 + c3*s2
+    x20 = k57*x18 + k58*x19
+    x21 = phi1_d**2
+    x22 = phi2_d**2
+    x23 = phi3_d**2
+    x24 = (phi1_d - phi2_d)*(phi1_d + phi2_d)
+    x25 = -phi3_d
+    x26 = (phi1_d + phi3_d)*(phi1_d + x25)
+    x27 = (phi2_d + phi3_d)*(phi2_d + x25)
     return (
-        -x0,
-        -x1,
-        -x2,
-        x3,
-        x4,
-        x5,
-        k24 + x6 + x7,
-        k26 + x6 + x8,
-        k27 + x7 + x8,
-        gx_dd + x10*x4 + x11*x5 + x3*x9,
-        gy_dd + x0*x9 + x1*x10 + x11*x2,
-        k22*(phi1_d - phi2_d)*(phi1_d + phi2_d)*(-c1*s2 + c2*s1) + k23*(phi1_d + phi3_d)*(phi1_d + x12)*(-c1*s3 + c3*s1) + k25*(phi2_d + phi3_d)*(phi2_d + x12)*(-c2*s3 + c3*s2),
+        -x0 - x1,
+        -x2 - x3,
+        -x4 - x5,
+        x6 - x7,
+        x8 - x9,
+        x10 - x11,
+        -c1*k55 - k54*s1 + k56 + x14 + x17,
+        -c2*k60 - k59*s2 + k61 + x14 + x20,
+        -c3*k63 - k62*s3 + k64 + x17 + x20,
+        gx_dd + x10*x23 - x11*x23 + x21*x6 - x21*x7 + x22*x8 - x22*x9,
+        gy_dd + x0*x21 + x1*x21 + x2*x22 + x22*x3 + x23*x4 + x23*x5,
+        c1*k54*x21 + c2*k59*x22 + c3*k62*x23 + k50*x13*x24 + k51*x16*x26 - k52*x12*x24 - k53*x15*x26 - k55*s1*x21 + k57*x19*x27 - k58*x18*x27 - k60*s2*x22 - k63*s3*x23,
     )

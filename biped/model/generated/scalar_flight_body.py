@@ -2,7 +2,8 @@
 
 ``flight_body``: Scalar version: arguments are Python floats (``math``).
 Arguments: ``q``/``qd`` the 12 body coordinates and rates (MODEL.md order), ``th``/``thd`` the joint
-angles (phi1, phi2, phi3) and rates, ``c`` the constants (l0..l3, m0..m3, I0..I3, g). Returns the flat
+angles (phi1, phi2, phi3) and rates, ``c`` the constants (l0..l3, m0..m3, I0..I3, g, com0..com3,
+perp0..perp3, ankle_height, heel, toe: Parameters.model_constants). Returns the flat
 tuple (A row by row, then b) of the system A x = b named in its docstring.
 """
 
@@ -12,31 +13,43 @@ from math import cos, sin  # noqa: F401
 def flight_body(q, vx_cm, vy_cm, gx_d, gy_d, c):
     """Flight phase, A(q) qd = b, rows (3)' (4)' (5)' (6)' (7)' (8)' (9)' (17)' (18)' (19) (20) (21)."""
     x0, y0, phi0, x1, y1, phi1, x2, y2, phi2, x3, y3, phi3 = q
-    l0, l1, l2, l3, m0, m1, m2, m3, I0, I1, I2, I3, g = c
-    s0 = (1/2)*l1
-    s1 = s0*sin(phi1)
-    s2 = -s0*cos(phi1)
-    s3 = (1/2)*l2
-    s4 = s3*sin(phi2)
-    s5 = -s3*cos(phi2)
-    s6 = (1/2)*l3
-    s7 = m0*y0
-    s8 = m1*y1
-    s9 = 1/(m0 + m1 + m2 + m3)
-    s10 = m0*s9
-    s11 = m2*y2
-    s12 = m3*y3
-    s13 = m0**2*s9
-    s14 = m1*x1
-    s15 = m2*x2
-    s16 = m3*x3
-    s17 = m1*s9
-    s18 = m1**2*s9
-    s19 = m0*x0
-    s20 = m2*s9
-    s21 = m2**2*s9
-    s22 = m3*s9
-    s23 = m3**2*s9
+    l0, l1, l2, l3, m0, m1, m2, m3, I0, I1, I2, I3, g, com0, com1, com2, com3, perp0, perp1, perp2, perp3, ankle_height, heel, toe = c
+    s0 = cos(phi0)
+    s1 = sin(phi0)
+    s2 = com0*toe
+    s3 = cos(phi1)
+    s4 = sin(phi1)
+    s5 = com1*l1*s4 + perp1*s3
+    s6 = heel*s0
+    s7 = perp1*s4
+    s8 = l1*s3
+    s9 = com1*s8
+    s10 = cos(phi2)
+    s11 = sin(phi2)
+    s12 = com2*l2*s11 + perp2*s10
+    s13 = perp2*s11
+    s14 = l2*s10
+    s15 = com2*s14
+    s16 = cos(phi3)
+    s17 = sin(phi3)
+    s18 = com3*l3
+    s19 = m0*y0
+    s20 = m1*y1
+    s21 = 1/(m0 + m1 + m2 + m3)
+    s22 = m0*s21
+    s23 = m2*y2
+    s24 = m3*y3
+    s25 = m0**2*s21
+    s26 = m1*x1
+    s27 = m2*x2
+    s28 = m3*x3
+    s29 = m1*s21
+    s30 = m1**2*s21
+    s31 = m0*x0
+    s32 = m2*s21
+    s33 = m2**2*s21
+    s34 = m3*s21
+    s35 = m3**2*s21
     return (
         0,
         0,
@@ -52,48 +65,9 @@ def flight_body(q, vx_cm, vy_cm, gx_d, gy_d, c):
         0,
         -1,
         0,
-        0,
+        -com0*heel*s1 + heel*s1 - perp0*s0 - s1*s2,
         1,
         0,
-        s1,
-        0,
-        0,
-        0,
-        0,
-        0,
-        0,
-        0,
-        -1,
-        0,
-        0,
-        1,
-        s2,
-        0,
-        0,
-        0,
-        0,
-        0,
-        0,
-        0,
-        0,
-        0,
-        -1,
-        0,
-        s1,
-        1,
-        0,
-        s4,
-        0,
-        0,
-        0,
-        0,
-        0,
-        0,
-        0,
-        -1,
-        s2,
-        0,
-        1,
         s5,
         0,
         0,
@@ -102,14 +76,26 @@ def flight_body(q, vx_cm, vy_cm, gx_d, gy_d, c):
         0,
         0,
         0,
+        -1,
+        com0*s6 - perp0*s1 + s0*s2 - s6,
+        0,
+        1,
+        s7 - s9,
+        0,
+        0,
+        0,
+        0,
+        0,
+        0,
+        0,
         0,
         0,
         -1,
         0,
-        s4,
+        l1*s4 - s5,
         1,
         0,
-        s6*sin(phi3),
+        s12,
         0,
         0,
         0,
@@ -118,10 +104,37 @@ def flight_body(q, vx_cm, vy_cm, gx_d, gy_d, c):
         0,
         0,
         -1,
-        s5,
+        -s7 - s8 + s9,
         0,
         1,
-        -s6*cos(phi3),
+        s13 - s15,
+        0,
+        0,
+        0,
+        0,
+        0,
+        0,
+        0,
+        0,
+        0,
+        -1,
+        0,
+        l2*s11 - s12,
+        1,
+        0,
+        perp3*s16 + s17*s18,
+        0,
+        0,
+        0,
+        0,
+        0,
+        0,
+        0,
+        -1,
+        -s13 - s14 + s15,
+        0,
+        1,
+        perp3*s17 - s16*s18,
         m0,
         0,
         0,
@@ -170,17 +183,17 @@ def flight_body(q, vx_cm, vy_cm, gx_d, gy_d, c):
         0,
         0,
         0,
-        s10*s11 + s10*s12 + s10*s8 + s13*y0 - s7,
-        m0*x0 - s10*s14 - s10*s15 - s10*s16 - s13*x0,
+        -s19 + s20*s22 + s22*s23 + s22*s24 + s25*y0,
+        m0*x0 - s22*s26 - s22*s27 - s22*s28 - s25*x0,
         I0,
-        s11*s17 + s12*s17 + s17*s7 + s18*y1 - s8,
-        m1*x1 - s15*s17 - s16*s17 - s17*s19 - s18*x1,
+        s19*s29 - s20 + s23*s29 + s24*s29 + s30*y1,
+        m1*x1 - s27*s29 - s28*s29 - s29*s31 - s30*x1,
         I1,
-        -s11 + s12*s20 + s20*s7 + s20*s8 + s21*y2,
-        m2*x2 - s14*s20 - s16*s20 - s19*s20 - s21*x2,
+        s19*s32 + s20*s32 - s23 + s24*s32 + s33*y2,
+        m2*x2 - s26*s32 - s28*s32 - s31*s32 - s33*x2,
         I2,
-        s11*s22 - s12 + s22*s7 + s22*s8 + s23*y3,
-        m3*x3 - s14*s22 - s15*s22 - s19*s22 - s23*x3,
+        s19*s34 + s20*s34 + s23*s34 - s24 + s35*y3,
+        m3*x3 - s26*s34 - s27*s34 - s31*s34 - s35*x3,
         I3,
         0,
         0,

@@ -2,7 +2,8 @@
 
 ``flight_reduced``: Scalar version: arguments are Python floats (``math``).
 Arguments: ``q``/``qd`` the 12 body coordinates and rates (MODEL.md order), ``th``/``thd`` the joint
-angles (phi1, phi2, phi3) and rates, ``c`` the constants (l0..l3, m0..m3, I0..I3, g). Returns the flat
+angles (phi1, phi2, phi3) and rates, ``c`` the constants (l0..l3, m0..m3, I0..I3, g, com0..com3,
+perp0..perp3, ankle_height, heel, toe: Parameters.model_constants). Returns the flat
 tuple (A row by row, then b) of the system A x = b named in its docstring.
 """
 
@@ -12,87 +13,159 @@ from math import cos, sin  # noqa: F401
 def flight_reduced(th, gx_d, gy_d, c):
     """Flight phase in the joint angles, M(th) thd = c, rows (17)-(19)' (18)-(20)' (21)."""
     phi1, phi2, phi3 = th
-    l0, l1, l2, l3, m0, m1, m2, m3, I0, I1, I2, I3, g = c
+    l0, l1, l2, l3, m0, m1, m2, m3, I0, I1, I2, I3, g, com0, com1, com2, com3, perp0, perp1, perp2, perp3, ankle_height, heel, toe = c
     s0 = 1/(m0 + m1 + m2 + m3)
-    s1 = sin(phi1)
-    s2 = l1*s1
-    s3 = s0*s2
-    s4 = 2*m2
-    s5 = 1/(2*m0 + 2*m1 + 2*m3 + s4)
-    s6 = m1*s5
-    s7 = s2*s6
-    s8 = sin(phi2)
-    s9 = l2*s8
-    s10 = m3*s0
-    s11 = m2*s5
-    s12 = s11*s9
-    s13 = sin(phi3)
-    s14 = l3*m3
-    s15 = s14*s5
-    s16 = cos(phi1)
-    s17 = l1*s16
-    s18 = m2*s0
-    s19 = s17*s6
-    s20 = cos(phi2)
-    s21 = l2*s20
-    s22 = s11*s21
+    s1 = m2*s0
+    s2 = sin(phi1)
+    s3 = l1*s2
+    s4 = s1*s3
+    s5 = m3*s0
+    s6 = s3*s5
+    s7 = cos(phi1)
+    s8 = s0*s7
+    s9 = m1*perp1
+    s10 = s8*s9
+    s11 = com1*m1
+    s12 = s0*s11
+    s13 = s12*s3
+    s14 = sin(phi2)
+    s15 = l2*s5
+    s16 = s14*s15
+    s17 = cos(phi2)
+    s18 = perp2*s1
+    s19 = s17*s18
+    s20 = l2*s14
+    s21 = com2*s1
+    s22 = s20*s21
     s23 = cos(phi3)
-    s24 = l1**2
-    s25 = s16**2
-    s26 = s1**2
-    s27 = s24*s25
-    s28 = 1/(4*m0 + 4*m1 + 4*m2 + 4*m3)
-    s29 = m1**2*s28
-    s30 = s24*s26
-    s31 = m2**2
-    s32 = s0*s31
-    s33 = m3**2
-    s34 = s0*s33
-    s35 = m2*s24
-    s36 = m1*s0
-    s37 = m3*s24
-    s38 = s25*s37
-    s39 = s26*s37
-    s40 = s0*s4
-    s41 = s17*s23
-    s42 = l3*s5
-    s43 = s33*s42
-    s44 = s13*s2
-    s45 = m1*s28
-    s46 = s14*s45
-    s47 = s11*s14
-    s48 = -1/2*l1*l3*m3*s1*s13 - 1/2*l1*l3*m3*s16*s23 + s41*s43 + s41*s46 + s41*s47 + s43*s44 + s44*s46 + s44*s47
-    s49 = s17*s21
-    s50 = s31*s5
-    s51 = s2*s9
-    s52 = s33*s9
-    s53 = m2*s45
-    s54 = 3*m3
-    s55 = -1/2*l1*l2*m2*s1*s8 - 1/2*l1*l2*m2*s16*s20 - l1*l2*m3*s1*s8 - l1*l2*m3*s16*s20 + m3*s19*s21 + m3*s7*s9 + s12*s2*s54 + s17*s22*s54 + s3*s52 + s34*s49 + s49*s50 + s49*s53 + s50*s51 + s51*s53
-    s56 = l2**2
-    s57 = s20**2
-    s58 = s8**2
-    s59 = s56*s57
-    s60 = s28*s31
-    s61 = s56*s58
-    s62 = m3*s56
-    s63 = s21*s23
-    s64 = m2*s14*s28
-    s65 = -1/2*l2*l3*m3*s13*s8 - 1/2*l2*l3*m3*s20*s23 + s13*s42*s52 + s13*s64*s9 + s43*s63 + s63*s64
-    s66 = l3**2
-    s67 = s23**2
-    s68 = s13**2
-    s69 = s28*s33
+    s24 = perp3*s5
+    s25 = s23*s24
+    s26 = sin(phi3)
+    s27 = com3*l3
+    s28 = s27*s5
+    s29 = s26*s28
+    s30 = l1*s8
+    s31 = m2*s30
+    s32 = m3*s30
+    s33 = s2*s9
+    s34 = s11*s30
+    s35 = s15*s17
+    s36 = s14*s18
+    s37 = l2*s17
+    s38 = s21*s37
+    s39 = s24*s26
+    s40 = s23*s28
+    s41 = perp1**2
+    s42 = s7**2
+    s43 = s2**2
+    s44 = l1**2
+    s45 = m1**2
+    s46 = s0*s45
+    s47 = s41*s46
+    s48 = s42*s44
+    s49 = m2**2
+    s50 = s0*s49
+    s51 = s43*s44
+    s52 = m3**2
+    s53 = s0*s52
+    s54 = l1*s7
+    s55 = m2*s54
+    s56 = (1/2)*toe
+    s57 = m3*s54
+    s58 = com1**2
+    s59 = perp1*s45
+    s60 = 2*m1
+    s61 = 2*m2
+    s62 = 1/(2*m0 + 2*m3 + s60 + s61)
+    s63 = s62*toe
+    s64 = ankle_height*s3
+    s65 = heel*s62
+    s66 = s46*s58
+    s67 = m3*s44
+    s68 = s42*s67
+    s69 = s0*s61
+    s70 = s43*s67
+    s71 = m0*perp0
+    s72 = ankle_height*s10
+    s73 = ankle_height*m3
+    s74 = m0*s63
+    s75 = s33*s63
+    s76 = ankle_height*m0
+    s77 = ankle_height*m1
+    s78 = m1*s65
+    s79 = m3*s31
+    s80 = m2*s44
+    s81 = com1*s0*s60
+    s82 = ankle_height*s6
+    s83 = com0*m0
+    s84 = heel*s83
+    s85 = s83*toe
+    s86 = s11*s4
+    s87 = s11*s65
+    s88 = perp3*s26
+    s89 = perp3*s23
+    s90 = s53*s89
+    s91 = s23*s27
+    s92 = s52*s91
+    s93 = s26*s27
+    s94 = s53*s93
+    s95 = m3*s89
+    s96 = s11*s6
+    s97 = m3*s93
+    s98 = m3*s4
+    s99 = s11*s32
+    s100 = -com1*l1*m1*m3*perp3*s0*s26*s7 - com3*l1*l3*m3*s2*s26 - com3*l1*l3*m3*s23*s7 - com3*l3*m1*m3*perp1*s0*s2*s23 - l1*m2*m3*perp3*s0*s26*s7 - l1*m3*perp3*s2*s23 - l1*perp3*s0*s26*s52*s7 + s10*s95 + s10*s97 + s3*s90 + s3*s94 + s30*s92 + s33*s39 + s4*s95 + s57*s88 + s79*s91 + s89*s96 + s91*s99 + s93*s96 + s93*s98
+    s101 = m2*perp2
+    s102 = s101*s14
+    s103 = perp2*s17
+    s104 = s103*s50
+    s105 = s37*s52
+    s106 = s20*s3
+    s107 = com2*s37
+    s108 = com2*s50
+    s109 = m3*s20
+    s110 = m3*s37
+    s111 = s110*s31
+    s112 = s109*s4
+    s113 = com2*m2
+    s114 = -com1*l1*m1*m2*perp2*s0*s14*s7 - com2*l1*l2*m2*s14*s2 - com2*l1*l2*m2*s17*s7 - com2*l2*m1*m2*perp1*s0*s17*s2 + com2*s111 + com2*s112 + com2*s20*s86 - l1*l2*m3*s14*s2 - l1*l2*m3*s17*s7 - l1*m2*m3*perp2*s0*s14*s7 - l1*m2*perp2*s17*s2 - l1*perp2*s0*s14*s49*s7 - l2*m1*m3*perp1*s0*s17*s2 + s10*s101*s17 + s10*s109 + s10*s113*s20 + s102*s54 + s103*s86 + s103*s98 + s104*s3 + s105*s30 + s106*s108 + s106*s53 + s107*s11*s31 + s107*s30*s49 + s111 + s112 + s20*s96 + s33*s36 + s37*s99
+    s115 = perp2**2
+    s116 = s17**2
+    s117 = s14**2
+    s118 = l2**2
+    s119 = s115*s50
+    s120 = s116*s118
+    s121 = s117*s118
+    s122 = (1/2)*heel
+    s123 = com2**2
+    s124 = ankle_height*s20
+    s125 = s123*s50
+    s126 = s113*s37
+    s127 = m0*s65
+    s128 = m1*s63
+    s129 = s20*s73
+    s130 = m3*s118
+    s131 = com2*s69
+    s132 = m3*s88
+    s133 = m3*s91
+    s134 = -com2*l2*m2*m3*perp3*s0*s17*s26 - com3*l2*l3*m3*s14*s26 - com3*l2*l3*m3*s17*s23 - com3*l3*m2*m3*perp2*s0*s14*s23 - l2*m3*perp3*s14*s23 - l2*perp3*s0*s17*s26*s52 + s110*s88 + s132*s36 + s133*s38 + s19*s95 + s19*s97 + s20*s90 + s20*s94 + s22*s95 + s22*s97 + s37*s53*s91
+    s135 = perp3**2
+    s136 = s23**2
+    s137 = s26**2
+    s138 = s135*s53
+    s139 = com3**2
+    s140 = l3**2
+    s141 = s139*s140*s53
     return (
-        -m2*s3 - m3*s3 - s7,
-        -s10*s9 - s12,
-        -s13*s15,
-        s10*s17 + s17*s18 + s19,
-        s10*s21 + s22,
-        s15*s23,
-        I1 + (1/4)*m1*s24*s25 + (1/4)*m1*s24*s26 + m2*s24*s25 + m2*s24*s26 + m3*s24*s25 + m3*s24*s26 - s25*s35*s36 - s26*s35*s36 - s27*s29 - s27*s32 - s27*s34 - s29*s30 - s30*s32 - s30*s34 - s36*s38 - s36*s39 - s38*s40 - s39*s40 - s48 - s55,
-        I2 + (1/4)*m2*s56*s57 + (1/4)*m2*s56*s58 + m3*s56*s57 + m3*s56*s58 - s18*s57*s62 - s18*s58*s62 - s34*s59 - s34*s61 - s55 - s59*s60 - s60*s61 - s65,
-        I3 + (1/4)*m3*s66*s67 + (1/4)*m3*s66*s68 - s48 - s65 - s66*s67*s69 - s66*s68*s69,
+        -s10 - s13 - s4 - s6,
+        -s16 - s19 - s22,
+        -s25 - s29,
+        -s0*s33 + s31 + s32 + s34,
+        s35 - s36 + s38,
+        -s39 + s40,
+        I1 + ankle_height*com1*l1*m1*s2 + ankle_height*l1*m2*s2 + ankle_height*l1*m3*s2 + ankle_height*m1*perp1*s7 - ankle_height*s59*s8 - ankle_height*s86 + com0*heel*m0*m1*perp1*s0*s2 + com0*m0*m1*perp1*s0*s2*toe + com1*heel*l1*m0*m1*s62*s7 + (1/2)*com1*heel*l1*m1*s7 + com1*l1*m0*m1*s62*s7*toe + com1*l1*m1*m2*s62*s7*toe + com1*l1*m1*m3*s62*s7*toe + com1*l1*s45*s62*s7*toe - com1*s45*s54*s65 - com1*s46*s64 + heel*l1*m0*m2*s62*s7 + heel*l1*m0*m3*s62*s7 + (1/2)*heel*l1*m2*s7 + (1/2)*heel*l1*m3*s7 + heel*m1*m2*perp1*s2*s62 + heel*m1*m3*perp1*s2*s62 + heel*perp1*s2*s45*s62 - 1/2*heel*s33 - heel*s79 + l1*m0*m2*s62*s7*toe + l1*m0*m3*s62*s7*toe + l1*m1*m2*s62*s7*toe + l1*m1*m3*s62*s7*toe + l1*m2*m3*s0*s7*toe + l1*s49*s62*s7*toe + l1*s52*s62*s7*toe - m0*s12*s64 - m0*s33*s65 - m0*s72 + (1/2)*m1*perp1*s2*toe + m1*s41*s42 + m1*s41*s43 + m1*s42*s44*s58 + m1*s43*s44*s58 + m2*s42*s44 + m2*s43*s44 - m2*s72 - m2*s75 + m3*s42*s44 + m3*s43*s44 - m3*s75 - s10*s71 - s10*s73 - s100 - s11*s54*s56 - s11*s82 - s114 - s13*s71 - s2*s59*s63 - s31*s84 - s31*s85 - s32*s84 - s32*s85 - s33*s74 - s34*s84 - s34*s85 - s4*s71 - s4*s76 - s4*s77 - s42*s47 - s42*s80*s81 - s43*s47 - s43*s80*s81 - s48*s50 - s48*s53 - s48*s66 - s49*s54*s65 - s50*s51 - s50*s64 - s51*s53 - s51*s66 - s52*s54*s65 - s53*s64 - s55*s56 - s55*s78 - s55*s87 - s56*s57 - s57*s78 - s57*s87 - s6*s71 - s6*s76 - s6*s77 - s61*s82 - s68*s69 - s68*s81 - s69*s70 - s70*s81,
+        I2 + ankle_height*com2*l2*m2*s14 + ankle_height*l2*m3*s14 + ankle_height*m2*perp2*s17 - ankle_height*s104 + com0*heel*m0*m2*perp2*s0*s14 + com0*m0*m2*perp2*s0*s14*toe + com2*heel*l2*m0*m2*s17*s62 + (1/2)*com2*heel*l2*m2*s17 + com2*l2*m0*m2*s17*s62*toe + com2*l2*m1*m2*s17*s62*toe + com2*l2*m2*m3*s17*s62*toe + com2*l2*s17*s49*s62*toe + heel*l2*m0*m3*s17*s62 + (1/2)*heel*l2*m3*s17 + heel*m1*m2*perp2*s14*s62 + heel*m2*m3*perp2*s14*s62 + heel*perp2*s14*s49*s62 + l2*m0*m3*s17*s62*toe + l2*m1*m3*s17*s62*toe + l2*m2*m3*s17*s62*toe + l2*s17*s52*s62*toe + (1/2)*m2*perp2*s14*toe - m2*s110*s65 + m2*s115*s116 + m2*s115*s117 + m2*s116*s118*s123 + m2*s117*s118*s123 - m3*s102*s63 + m3*s116*s118 + m3*s117*s118 - perp2*s14*s49*s63 - s1*s129 - s102*s122 - s102*s127 - s102*s128 - s102*s74 - s105*s65 - s107*s49*s65 - s108*s124 - s110*s113*s65 - s110*s56 - s110*s78 - s114 - s116*s119 - s116*s130*s131 - s117*s119 - s117*s130*s131 - s120*s125 - s120*s53 - s121*s125 - s121*s53 - s124*s53 - s126*s56 - s126*s78 - s129*s21 - s134 - s16*s71 - s16*s76 - s16*s77 - s19*s71 - s19*s73 - s19*s76 - s19*s77 - s22*s71 - s22*s76 - s22*s77 - s35*s84 - s35*s85 - s38*s84 - s38*s85,
+        I3 + ankle_height*com3*l3*m3*s26 + ankle_height*m3*perp3*s23 - ankle_height*s90 - ankle_height*s94 + com0*heel*m0*m3*perp3*s0*s26 + com0*m0*m3*perp3*s0*s26*toe + com3*heel*l3*m0*m3*s23*s62 + (1/2)*com3*heel*l3*m3*s23 + com3*l3*m0*m3*s23*s62*toe + com3*l3*m1*m3*s23*s62*toe + com3*l3*m2*m3*s23*s62*toe + com3*l3*s23*s52*s62*toe + heel*m1*m3*perp3*s26*s62 + heel*m2*m3*perp3*s26*s62 + heel*perp3*s26*s52*s62 - m2*s132*s63 - m2*s133*s65 + (1/2)*m3*perp3*s26*toe + m3*s135*s136 + m3*s135*s137 + m3*s136*s139*s140 + m3*s137*s139*s140 - s1*s73*s89 - s1*s73*s93 - s100 - s122*s132 - s127*s132 - s128*s132 - s132*s74 - s133*s56 - s133*s78 - s134 - s136*s138 - s136*s141 - s137*s138 - s137*s141 - s25*s71 - s25*s76 - s25*s77 - s29*s71 - s29*s76 - s29*s77 - s40*s84 - s40*s85 - s52*s63*s88 - s65*s92,
         gx_d,
         gy_d,
         0,

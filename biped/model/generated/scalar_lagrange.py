@@ -2,7 +2,8 @@
 
 ``lagrange``: Scalar version: arguments are Python floats (``math``).
 Arguments: ``q``/``qd`` the 12 body coordinates and rates (MODEL.md order), ``th``/``thd`` the joint
-angles (phi1, phi2, phi3) and rates, ``c`` the constants (l0..l3, m0..m3, I0..I3, g). Returns the flat
+angles (phi1, phi2, phi3) and rates, ``c`` the constants (l0..l3, m0..m3, I0..I3, g, com0..com3,
+perp0..perp3, ankle_height, heel, toe: Parameters.model_constants). Returns the flat
 tuple (A row by row, then b) of the system A x = b named in its docstring.
 """
 
@@ -13,110 +14,247 @@ def lagrange(s, s_d, c):
     """Lagrange's equations of the free chain, M(s) s_dd = Q - h: returns M and -h, s = (x0, y0, phi0, phi1, phi2, phi3); the caller adds the generalised forces Q."""
     x0, y0, phi0, phi1, phi2, phi3 = s
     x0_d, y0_d, phi0_d, phi1_d, phi2_d, phi3_d = s_d
-    l0, l1, l2, l3, m0, m1, m2, m3, I0, I1, I2, I3, g = c
+    l0, l1, l2, l3, m0, m1, m2, m3, I0, I1, I2, I3, g, com0, com1, com2, com3, perp0, perp1, perp2, perp3, ankle_height, heel, toe = c
     s0 = m0 + m1 + m2 + m3
-    s1 = sin(phi1)
-    s2 = l1*s1
-    s3 = m2*s2
-    s4 = m3*s2
-    s5 = (1/2)*m1
-    s6 = s2*s5
-    s7 = -s3 - s4 - s6
-    s8 = sin(phi2)
-    s9 = l2*m3
-    s10 = s8*s9
-    s11 = l2*s8
-    s12 = (1/2)*m2
-    s13 = s11*s12
-    s14 = -s10 - s13
-    s15 = sin(phi3)
-    s16 = (1/2)*l3
-    s17 = m3*s16
-    s18 = s15*s17
-    s19 = -s18
-    s20 = cos(phi1)
+    s1 = cos(phi0)
+    s2 = perp0*s1
+    s3 = m1*s2
+    s4 = m2*s2
+    s5 = m3*s2
+    s6 = sin(phi0)
+    s7 = heel*s6
+    s8 = m1*s7
+    s9 = m2*s7
+    s10 = m3*s7
+    s11 = com0*s8
+    s12 = com0*s9
+    s13 = com0*s10
+    s14 = com0*toe
+    s15 = s14*s6
+    s16 = m1*s15
+    s17 = m2*s15
+    s18 = m3*s15
+    s19 = -s10 + s11 + s12 + s13 + s16 + s17 + s18 + s3 + s4 + s5 - s8 - s9
+    s20 = sin(phi1)
     s21 = l1*s20
     s22 = m2*s21
     s23 = m3*s21
-    s24 = s21*s5
-    s25 = s22 + s23 + s24
-    s26 = cos(phi2)
-    s27 = s26*s9
-    s28 = l2*s26
-    s29 = s12*s28
-    s30 = s27 + s29
-    s31 = cos(phi3)
-    s32 = s17*s31
-    s33 = s1**2
-    s34 = l1**2
-    s35 = m2*s34
-    s36 = s20**2
-    s37 = m3*s34
-    s38 = (1/4)*m1*s34
-    s39 = (1/2)*s11
-    s40 = (1/2)*s28
-    s41 = s11*s4 + s21*s27 + s22*s40 + s3*s39
-    s42 = s15*s16
-    s43 = s16*s31
-    s44 = s23*s43 + s4*s42
-    s45 = s8**2
-    s46 = l2**2
-    s47 = m3*s46
-    s48 = s26**2
-    s49 = (1/4)*m2*s46
-    s50 = s10*s42 + s27*s43
-    s51 = (1/4)*l3**2*m3
-    s52 = phi1_d**2
-    s53 = s22*s52
-    s54 = s23*s52
-    s55 = phi2_d**2
-    s56 = s27*s55
-    s57 = phi3_d**2
-    s58 = g*m1
-    s59 = g*m2
-    s60 = g*m3
-    s61 = s43*s57
+    s24 = cos(phi1)
+    s25 = m1*perp1
+    s26 = s24*s25
+    s27 = com1*m1
+    s28 = s21*s27
+    s29 = -s22 - s23 - s26 - s28
+    s30 = sin(phi2)
+    s31 = l2*m3
+    s32 = s30*s31
+    s33 = cos(phi2)
+    s34 = m2*perp2
+    s35 = s33*s34
+    s36 = l2*s30
+    s37 = com2*m2
+    s38 = s36*s37
+    s39 = -s32 - s35 - s38
+    s40 = cos(phi3)
+    s41 = m3*perp3
+    s42 = s40*s41
+    s43 = sin(phi3)
+    s44 = com3*l3
+    s45 = m3*s44
+    s46 = s43*s45
+    s47 = -s42 - s46
+    s48 = heel*s1
+    s49 = m1*s48
+    s50 = com0*s49
+    s51 = m2*s48
+    s52 = com0*s51
+    s53 = m3*s48
+    s54 = com0*s53
+    s55 = s1*s14
+    s56 = m1*s55
+    s57 = m2*s55
+    s58 = m3*s55
+    s59 = heel*m1*s1 + heel*m2*s1 + heel*m3*s1 + m1*perp0*s6 + m2*perp0*s6 + m3*perp0*s6 - s50 - s52 - s54 - s56 - s57 - s58
+    s60 = l1*s24
+    s61 = m2*s60
+    s62 = m3*s60
+    s63 = s20*s25
+    s64 = s27*s60
+    s65 = s61 + s62 - s63 + s64
+    s66 = s31*s33
+    s67 = s30*s34
+    s68 = l2*s33
+    s69 = s37*s68
+    s70 = s66 - s67 + s69
+    s71 = s41*s43
+    s72 = s40*s45
+    s73 = -s71 + s72
+    s74 = s6**2
+    s75 = heel**2
+    s76 = m1*s75
+    s77 = s74*s76
+    s78 = s1**2
+    s79 = s76*s78
+    s80 = m2*s75
+    s81 = s74*s80
+    s82 = s78*s80
+    s83 = m3*s75
+    s84 = s74*s83
+    s85 = s78*s83
+    s86 = perp0**2
+    s87 = m1*s86
+    s88 = m2*s86
+    s89 = m3*s86
+    s90 = 2*heel
+    s91 = s14*s90
+    s92 = s74*s91
+    s93 = m1*s78
+    s94 = s78*s91
+    s95 = 2*com0
+    s96 = com0**2
+    s97 = s96*toe**2
+    s98 = s74*s97
+    s99 = s78*s97
+    s100 = s90*s96*toe
+    s101 = s100*s74
+    s102 = s100*s78
+    s103 = perp0*s6
+    s104 = perp1*s24
+    s105 = com1*s21
+    s106 = com1*s60
+    s107 = com0*heel*m1*perp1*s1*s20 + com0*m1*perp1*s1*s20*toe + com1*heel*l1*m1*s1*s24 + com1*heel*l1*m1*s20*s6 + com1*l1*m1*perp0*s24*s6 + heel*l1*m2*s1*s24 + heel*l1*m2*s20*s6 + heel*l1*m3*s1*s24 + heel*l1*m3*s20*s6 + heel*m1*perp1*s24*s6 + l1*m2*perp0*s24*s6 + l1*m3*perp0*s24*s6 - s103*s63 - s104*s11 - s104*s3 - s105*s11 - s105*s16 - s105*s3 - s106*s50 - s12*s21 - s13*s21 - s15*s22 - s15*s23 - s15*s26 - s21*s4 - s21*s5 - s48*s63 - s52*s60 - s54*s60 - s55*s61 - s55*s62 - s55*s64
+    s108 = perp2*s33
+    s109 = com2*s36
+    s110 = com2*s68
+    s111 = com0*heel*m2*perp2*s1*s30 + com0*m2*perp2*s1*s30*toe - com0*s48*s66 + com2*heel*l2*m2*s1*s33 + com2*heel*l2*m2*s30*s6 + com2*l2*m2*perp0*s33*s6 + heel*l2*m3*s1*s33 + heel*l2*m3*s30*s6 + heel*m2*perp2*s33*s6 + l2*m3*perp0*s33*s6 - s103*s67 - s108*s12 - s108*s4 - s109*s12 - s109*s17 - s109*s4 - s110*s52 - s13*s36 - s15*s32 - s15*s35 - s36*s5 - s48*s67 - s55*s66 - s55*s69
+    s112 = perp3*s40
+    s113 = s43*s44
+    s114 = s40*s44
+    s115 = com0*heel*m3*perp3*s1*s43 + com0*m3*perp3*s1*s43*toe + com3*heel*l3*m3*s1*s40 + com3*heel*l3*m3*s43*s6 + com3*l3*m3*perp0*s40*s6 + heel*m3*perp3*s40*s6 - s103*s71 - s112*s13 - s112*s5 - s113*s13 - s113*s18 - s113*s5 - s114*s54 - s15*s42 - s48*s71 - s55*s72
+    s116 = s20**2
+    s117 = l1**2
+    s118 = m2*s117
+    s119 = s24**2
+    s120 = m3*s117
+    s121 = m1*perp1**2
+    s122 = com1**2*m1*s117
+    s123 = s108*s22 + s109*s22 + s110*s61 + s23*s36 + s60*s66 - s60*s67
+    s124 = s112*s23 + s113*s23 + s114*s62 - s60*s71
+    s125 = s30**2
+    s126 = l2**2
+    s127 = m3*s126
+    s128 = s33**2
+    s129 = m2*perp2**2
+    s130 = com2**2*m2*s126
+    s131 = perp3*s43
+    s132 = s112*s32 + s113*s32 + s114*s66 - s131*s66
+    s133 = s43**2
+    s134 = m3*perp3**2
+    s135 = s40**2
+    s136 = com3**2*l3**2*m3
+    s137 = phi0_d**2
+    s138 = s137*s49
+    s139 = s137*s51
+    s140 = s137*s53
+    s141 = phi1_d**2
+    s142 = s141*s61
+    s143 = s141*s62
+    s144 = phi2_d**2
+    s145 = s144*s66
+    s146 = m1*s103
+    s147 = s137*s146
+    s148 = m2*s103
+    s149 = s137*s148
+    s150 = m3*s103
+    s151 = s137*s150
+    s152 = s141*s63
+    s153 = s144*s67
+    s154 = phi3_d**2
+    s155 = s154*s71
+    s156 = g*m1
+    s157 = g*m2
+    s158 = g*m3
+    s159 = s137*s3
+    s160 = s137*s4
+    s161 = s137*s5
+    s162 = s11*s137
+    s163 = s12*s137
+    s164 = s13*s137
+    s165 = s137*s16
+    s166 = s137*s17
+    s167 = s137*s18
+    s168 = s156*s48
+    s169 = s157*s48
+    s170 = s158*s48
+    s171 = s141*s22
+    s172 = s171*s48
+    s173 = s141*s23
+    s174 = s173*s48
+    s175 = s144*s32
+    s176 = s175*s48
+    s177 = perp1*s20
+    s178 = s141*s177
+    s179 = s141*s26
+    s180 = s179*s48
+    s181 = perp2*s30
+    s182 = s144*s181
+    s183 = s144*s35
+    s184 = s183*s48
+    s185 = s131*s154
+    s186 = s154*s42
+    s187 = s186*s48
+    s188 = s141*s60
+    s189 = s144*s68
+    s190 = s105*s141
+    s191 = s106*s141
+    s192 = s109*s144
+    s193 = s110*s144
+    s194 = s113*s154
+    s195 = s114*s154
+    s196 = s137*s48
+    s197 = s103*s137
+    s198 = s137*s15
     return (
         s0,
         0,
-        0,
-        s7,
-        s14,
         s19,
+        s29,
+        s39,
+        s47,
         0,
         s0,
-        0,
-        s25,
-        s30,
-        s32,
-        0,
-        0,
-        I0,
-        0,
-        0,
-        0,
-        s7,
-        s25,
-        0,
-        I1 + s33*s35 + s33*s37 + s33*s38 + s35*s36 + s36*s37 + s36*s38,
-        s41,
-        s44,
-        s14,
-        s30,
-        0,
-        s41,
-        I2 + s45*s47 + s45*s49 + s47*s48 + s48*s49,
-        s50,
+        s59,
+        s65,
+        s70,
+        s73,
         s19,
-        s32,
-        0,
-        s44,
-        s50,
-        I3 + s15**2*s51 + s31**2*s51,
-        s24*s52 + s29*s55 + s32*s57 + s53 + s54 + s56,
-        -g*m0 + s10*s55 + s13*s55 + s18*s57 + s3*s52 + s4*s52 + s52*s6 - s58 - s59 - s60,
-        0,
-        (1/2)*l1*l2*m2*s20*s55*s8 + l1*l2*m3*s20*s55*s8 + (1/2)*l1*l3*m3*s15*s20*s57 - 1/2*s21*s58 - s21*s59 - s21*s60 - s28*s4*s55 - s3*s40*s55 - s4*s61,
-        (1/2)*l1*l2*m2*s1*s26*s52 + l1*l2*m3*s1*s26*s52 + (1/2)*l2*l3*m3*s15*s26*s57 - s10*s21*s52 - s10*s61 - s28*s60 - s39*s53 - s40*s59,
-        (1/2)*l1*l3*m3*s1*s31*s52 + (1/2)*l2*l3*m3*s31*s55*s8 - s42*s54 - s42*s56 - s43*s60,
+        s59,
+        I0 + m1*s101 - m1*s92 + m1*s98 + m2*s101 + m2*s102 - m2*s92 - m2*s94 + m2*s98 + m2*s99 + m3*s101 + m3*s102 - m3*s92 - m3*s94 + m3*s98 + m3*s99 + s100*s93 + s74*s87 + s74*s88 + s74*s89 - s77*s95 + s77*s96 + s77 + s78*s87 + s78*s88 + s78*s89 - s79*s95 + s79*s96 + s79 - s81*s95 + s81*s96 + s81 - s82*s95 + s82*s96 + s82 - s84*s95 + s84*s96 + s84 - s85*s95 + s85*s96 + s85 - s91*s93 + s93*s97,
+        s107,
+        s111,
+        s115,
+        s29,
+        s65,
+        s107,
+        I1 + s116*s118 + s116*s120 + s116*s121 + s116*s122 + s118*s119 + s119*s120 + s119*s121 + s119*s122,
+        s123,
+        s124,
+        s39,
+        s70,
+        s111,
+        s123,
+        I2 + s125*s127 + s125*s129 + s125*s130 + s127*s128 + s128*s129 + s128*s130,
+        s132,
+        s47,
+        s73,
+        s115,
+        s124,
+        s132,
+        I3 + s133*s134 + s133*s136 + s134*s135 + s135*s136,
+        -s137*s50 - s137*s52 - s137*s54 - s137*s56 - s137*s57 - s137*s58 + s138 + s139 + s140 + s141*s64 + s142 + s143 + s144*s69 + s145 + s147 + s149 + s151 - s152 - s153 + s154*s72 - s155,
+        com1*l1*m1*s141*s20 + com2*l2*m2*s144*s30 + com3*l3*m3*s154*s43 - g*m0 + heel*m1*s137*s6 + heel*m2*s137*s6 + heel*m3*s137*s6 + l1*m2*s141*s20 + l1*m3*s141*s20 + l2*m3*s144*s30 + m1*perp1*s141*s24 + m2*perp2*s144*s33 + m3*perp3*s154*s40 - s156 - s157 - s158 - s159 - s160 - s161 - s162 - s163 - s164 - s165 - s166 - s167,
+        com0*s168 + com0*s169 + com0*s170 - com0*s172 - com0*s174 - com0*s176 - com0*s180 - com0*s184 - com0*s187 + s10*s185 - s10*s188 - s10*s189 - s10*s195 - s103*s156 - s103*s157 - s103*s158 + s103*s171 + s103*s173 + s103*s175 + s103*s179 + s103*s183 + s103*s186 - s11*s178 + s11*s191 - s12*s182 + s12*s188 + s12*s193 - s13*s185 + s13*s188 + s13*s189 + s13*s195 - s141*s28*s55 + s142*s15 + s143*s15 - s144*s38*s55 + s145*s15 + s146*s190 + s148*s192 - s15*s152 - s15*s153 - s15*s155 + s150*s194 - s154*s46*s55 + s156*s55 + s157*s55 + s158*s55 + s16*s191 - s168 - s169 + s17*s193 - s170 - s171*s55 + s172 - s173*s55 + s174 - s175*s55 + s176 - s178*s3 + s178*s8 - s179*s55 + s18*s195 + s180 - s182*s4 + s182*s9 - s183*s55 + s184 - s185*s5 - s186*s55 + s187 + s188*s4 + s188*s5 - s188*s9 + s189*s5 + s190*s49 - s190*s50 + s191*s3 - s191*s8 + s192*s51 - s192*s52 + s193*s4 - s193*s9 + s194*s53 - s194*s54 + s195*s5,
+        com0*com1*heel*l1*m1*s1*s137*s20 + com0*com1*l1*m1*s1*s137*s20*toe + com0*heel*l1*m2*s1*s137*s20 + com0*heel*l1*m3*s1*s137*s20 + com0*heel*m1*perp1*s1*s137*s24 + com0*heel*m1*perp1*s137*s20*s6 + com0*l1*m2*s1*s137*s20*toe + com0*l1*m3*s1*s137*s20*toe + com0*m1*perp1*s1*s137*s24*toe + com0*m1*perp1*s137*s20*s6*toe + com1*heel*l1*m1*s137*s24*s6 + com2*l1*l2*m2*s144*s24*s30 + com3*l1*l3*m3*s154*s24*s43 + g*m1*perp1*s20 + heel*l1*m2*s137*s24*s6 + heel*l1*m3*s137*s24*s6 + l1*l2*m3*s144*s24*s30 + l1*m2*perp2*s144*s20*s30 + l1*m2*perp2*s144*s24*s33 + l1*m3*perp3*s154*s20*s43 + l1*m3*perp3*s154*s24*s40 + m1*perp0*perp1*s1*s137*s20 - s105*s138 - s105*s147 - s106*s156 - s106*s159 - s106*s162 - s106*s165 - s137*s177*s8 - s157*s60 - s158*s60 - s160*s60 - s161*s60 - s163*s60 - s164*s60 - s189*s23 - s193*s22 - s195*s23 - s196*s22 - s196*s23 - s196*s26 - s197*s22 - s197*s23 - s197*s26 - s198*s61 - s198*s62,
+        com0*com2*heel*l2*m2*s1*s137*s30 + com0*com2*l2*m2*s1*s137*s30*toe + com0*heel*l2*m3*s1*s137*s30 + com0*heel*m2*perp2*s1*s137*s33 + com0*heel*m2*perp2*s137*s30*s6 + com0*l2*m3*s1*s137*s30*toe + com0*m2*perp2*s1*s137*s33*toe + com0*m2*perp2*s137*s30*s6*toe + com2*heel*l2*m2*s137*s33*s6 + com2*l1*l2*m2*s141*s20*s33 + com3*l2*l3*m3*s154*s33*s43 + g*m2*perp2*s30 + heel*l2*m3*s137*s33*s6 + l1*l2*m3*s141*s20*s33 + l2*m3*perp3*s154*s30*s43 + l2*m3*perp3*s154*s33*s40 + m2*perp0*perp2*s1*s137*s30 - s109*s139 - s109*s142 - s109*s149 - s110*s157 - s110*s160 - s110*s163 - s110*s166 - s137*s181*s9 - s158*s68 - s161*s68 - s164*s68 - s171*s181 - s188*s32 - s188*s35 - s195*s32 - s196*s32 - s196*s35 - s197*s32 - s197*s35 - s198*s66,
+        com0*com3*heel*l3*m3*s1*s137*s43 + com0*com3*l3*m3*s1*s137*s43*toe + com0*heel*m3*perp3*s1*s137*s40 + com0*heel*m3*perp3*s137*s43*s6 + com0*m3*perp3*s1*s137*s40*toe + com0*m3*perp3*s137*s43*s6*toe + com3*heel*l3*m3*s137*s40*s6 + com3*l1*l3*m3*s141*s20*s40 + com3*l2*l3*m3*s144*s30*s40 + g*m3*perp3*s43 + m3*perp0*perp3*s1*s137*s43 - s10*s131*s137 - s112*s145 - s113*s140 - s113*s143 - s113*s145 - s113*s151 - s114*s158 - s114*s161 - s114*s164 - s114*s167 - s131*s173 - s131*s175 - s188*s42 - s196*s42 - s197*s42,
     )

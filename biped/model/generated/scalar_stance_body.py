@@ -2,7 +2,8 @@
 
 ``stance_body``: Scalar version: arguments are Python floats (``math``).
 Arguments: ``q``/``qd`` the 12 body coordinates and rates (MODEL.md order), ``th``/``thd`` the joint
-angles (phi1, phi2, phi3) and rates, ``c`` the constants (l0..l3, m0..m3, I0..I3, g). Returns the flat
+angles (phi1, phi2, phi3) and rates, ``c`` the constants (l0..l3, m0..m3, I0..I3, g, com0..com3,
+perp0..perp3, ankle_height, heel, toe: Parameters.model_constants). Returns the flat
 tuple (A row by row, then b) of the system A x = b named in its docstring.
 """
 
@@ -13,43 +14,70 @@ def stance_body(q, qd, a_cm, c):
     """Support phase, A(q) qdd = b, rows (1)'' (2)'' (3)'' (4)'' (5)'' (6)'' (7)'' (8)'' (9)'' (12) (13) (14)."""
     x0, y0, phi0, x1, y1, phi1, x2, y2, phi2, x3, y3, phi3 = q
     x0_d, y0_d, phi0_d, x1_d, y1_d, phi1_d, x2_d, y2_d, phi2_d, x3_d, y3_d, phi3_d = qd
-    l0, l1, l2, l3, m0, m1, m2, m3, I0, I1, I2, I3, g = c
-    s0 = (1/2)*l1
-    s1 = s0*sin(phi1)
-    s2 = s0*cos(phi1)
-    s3 = -s2
-    s4 = (1/2)*l2
-    s5 = s4*sin(phi2)
-    s6 = s4*cos(phi2)
-    s7 = -s6
-    s8 = (1/2)*l3
-    s9 = s8*sin(phi3)
-    s10 = s8*cos(phi3)
-    s11 = m1*y1
-    s12 = 1/(m0 + m1 + m2 + m3)
-    s13 = m0*s12
-    s14 = m2*y2
-    s15 = m3*y3
-    s16 = m0**2*s12
-    s17 = m1*x1
-    s18 = m2*x2
-    s19 = m3*x3
-    s20 = m0*y0
-    s21 = m1*s12
-    s22 = m1**2*s12
-    s23 = m0*x0
-    s24 = m2*s12
-    s25 = m2**2*s12
-    s26 = m3*s12
-    s27 = m3**2*s12
-    s28 = phi1_d**2
-    s29 = s2*s28
-    s30 = s1*s28
-    s31 = phi2_d**2
-    s32 = s31*s6
-    s33 = s31*s5
-    s34 = phi3_d**2
-    s35 = -g*s17 - g*s18 - g*s19 - g*s23
+    l0, l1, l2, l3, m0, m1, m2, m3, I0, I1, I2, I3, g, com0, com1, com2, com3, perp0, perp1, perp2, perp3, ankle_height, heel, toe = c
+    s0 = cos(phi0)
+    s1 = perp0*s0
+    s2 = sin(phi0)
+    s3 = heel*s2
+    s4 = com0*s3
+    s5 = com0*toe
+    s6 = s2*s5
+    s7 = cos(phi1)
+    s8 = perp1*s7
+    s9 = sin(phi1)
+    s10 = l1*s9
+    s11 = com1*s10
+    s12 = s11 + s8
+    s13 = heel*s0
+    s14 = perp0*s2
+    s15 = com0*s13
+    s16 = s0*s5
+    s17 = perp1*s9
+    s18 = l1*s7
+    s19 = com1*s18
+    s20 = cos(phi2)
+    s21 = perp2*s20
+    s22 = sin(phi2)
+    s23 = l2*s22
+    s24 = com2*s23
+    s25 = s21 + s24
+    s26 = perp2*s22
+    s27 = l2*s20
+    s28 = com2*s27
+    s29 = cos(phi3)
+    s30 = perp3*s29
+    s31 = sin(phi3)
+    s32 = com3*l3
+    s33 = s31*s32
+    s34 = s29*s32
+    s35 = m1*y1
+    s36 = 1/(m0 + m1 + m2 + m3)
+    s37 = m0*s36
+    s38 = m2*y2
+    s39 = m3*y3
+    s40 = m0**2*s36
+    s41 = m1*x1
+    s42 = m2*x2
+    s43 = m3*x3
+    s44 = m0*y0
+    s45 = m1*s36
+    s46 = m1**2*s36
+    s47 = m0*x0
+    s48 = m2*s36
+    s49 = m2**2*s36
+    s50 = m3*s36
+    s51 = m3**2*s36
+    s52 = phi0_d**2
+    s53 = phi1_d**2
+    s54 = s17*s53 - s19*s53
+    s55 = -s11*s53 - s53*s8
+    s56 = phi2_d**2
+    s57 = s26*s56
+    s58 = s28*s56
+    s59 = s21*s56
+    s60 = s24*s56
+    s61 = phi3_d**2
+    s62 = -g*s41 - g*s42 - g*s43 - g*s47
     return (
         1,
         0,
@@ -89,10 +117,10 @@ def stance_body(q, qd, a_cm, c):
         0,
         -1,
         0,
-        0,
+        heel*s2 - s1 - s4 - s6,
         1,
         0,
-        s1,
+        s12,
         0,
         0,
         0,
@@ -101,37 +129,10 @@ def stance_body(q, qd, a_cm, c):
         0,
         0,
         -1,
-        0,
-        0,
-        1,
-        s3,
-        0,
-        0,
-        0,
-        0,
-        0,
-        0,
-        0,
-        0,
-        0,
-        -1,
-        0,
-        s1,
-        1,
-        0,
-        s5,
-        0,
-        0,
-        0,
-        0,
-        0,
-        0,
-        0,
-        -1,
-        s3,
+        -s13 - s14 + s15 + s16,
         0,
         1,
-        s7,
+        s17 - s19,
         0,
         0,
         0,
@@ -143,10 +144,10 @@ def stance_body(q, qd, a_cm, c):
         0,
         -1,
         0,
-        s5,
+        l1*s9 - s12,
         1,
         0,
-        s9,
+        s25,
         0,
         0,
         0,
@@ -155,10 +156,37 @@ def stance_body(q, qd, a_cm, c):
         0,
         0,
         -1,
-        s7,
+        -s17 - s18 + s19,
         0,
         1,
-        -s10,
+        s26 - s28,
+        0,
+        0,
+        0,
+        0,
+        0,
+        0,
+        0,
+        0,
+        0,
+        -1,
+        0,
+        l2*s22 - s25,
+        1,
+        0,
+        s30 + s33,
+        0,
+        0,
+        0,
+        0,
+        0,
+        0,
+        0,
+        -1,
+        -s26 - s27 + s28,
+        0,
+        1,
+        perp3*s31 - s34,
         0,
         m0,
         0,
@@ -171,40 +199,40 @@ def stance_body(q, qd, a_cm, c):
         0,
         m3,
         0,
-        -s11*s13 - s13*s14 - s13*s15 - s16*y0,
-        s13*s17 + s13*s18 + s13*s19 + s16*x0,
+        -s35*s37 - s37*s38 - s37*s39 - s40*y0,
+        s37*s41 + s37*s42 + s37*s43 + s40*x0,
         0,
-        -s14*s21 - s15*s21 - s20*s21 - s22*y1,
-        s18*s21 + s19*s21 + s21*s23 + s22*x1,
+        -s38*s45 - s39*s45 - s44*s45 - s46*y1,
+        s42*s45 + s43*s45 + s45*s47 + s46*x1,
         0,
-        -s11*s24 - s15*s24 - s20*s24 - s25*y2,
-        s17*s24 + s19*s24 + s23*s24 + s25*x2,
+        -s35*s48 - s39*s48 - s44*s48 - s49*y2,
+        s41*s48 + s43*s48 + s47*s48 + s49*x2,
         0,
-        -s11*s26 - s14*s26 - s20*s26 - s27*y3,
-        s17*s26 + s18*s26 + s23*s26 + s27*x3,
+        -s35*s50 - s38*s50 - s44*s50 - s51*y3,
+        s41*s50 + s42*s50 + s47*s50 + s51*x3,
         0,
-        -s20,
-        s23,
+        -s44,
+        s47,
         I0,
-        -s11,
-        s17,
+        -s35,
+        s41,
         I1,
-        -s14,
-        s18,
+        -s38,
+        s42,
         I2,
-        -s15,
-        s19,
+        -s39,
+        s43,
         I3,
         0,
         0,
         0,
-        -s29,
-        -s30,
-        -s29 - s32,
-        -s30 - s33,
-        -s10*s34 - s32,
-        -s33 - s34*s9,
+        -s13*s52 - s14*s52 + s15*s52 + s16*s52 + s54,
+        s1*s52 - s3*s52 + s4*s52 + s52*s6 + s55,
+        -s18*s53 - s54 + s57 - s58,
+        -s10*s53 - s55 - s59 - s60,
+        perp3*s31*s61 - s27*s56 - s34*s61 - s57 + s58,
+        -s23*s56 - s30*s61 - s33*s61 + s59 + s60,
         a_cm*m0 + a_cm*m1 + a_cm*m2 + a_cm*m3,
-        s35,
-        s35,
+        s62,
+        s62,
     )
