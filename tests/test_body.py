@@ -196,3 +196,32 @@ def test_lagranges_free_flight_conserves_momentum_with_offsets():
     assert abs(H0) > 0.1 and abs(H1 - H0) <= 1e-7
     np.testing.assert_allclose(v1 - v0, [0.0, -P.g * h * n], atol=1e-7)
 
+
+def test_the_mjcf_bodys_coms_are_the_kinematics():
+    """MuJoCo's model written for a general body (biped.mujoco.mjcf): each link's CoM (xipos) and the whole
+    body's (subtree_com of the foot, the root) are the kinematics' at random poses, and its mass is the
+    Parameters'; in stance the foot's box spans the sole, heel to toe, on the floor."""
+    import mujoco
+
+    from biped.mujoco.mjcf import FOOT_THICKNESS, build, generalized
+
+    robot = build(P)
+    m, d = robot.model, robot.data()
+    ids = robot.body_ids
+    assert m.body_subtreemass[ids[0]] == pytest.approx(P.total_mass, rel=1e-12)
+    foot = np.column_stack([ANKLE, RNG.uniform(-0.5, 0.5, len(ANKLE))])  # the foot's CoM and angle
+    q = np.column_stack([foot, np.zeros((len(foot), 9))])
+    q = body_coordinates(THETA, ankle_position(q, P), P)  # the links hang from the foot's ankle
+    q[:, :3] = foot
+    for k in range(len(q)):
+        d.qpos[:] = generalized(q[k])[0]
+        mujoco.mj_kinematics(m, d)
+        mujoco.mj_comPos(m, d)
+        np.testing.assert_allclose(d.xipos[ids][:, [0, 2]], q[k].reshape(4, 3)[:, :2], atol=1e-12)
+        np.testing.assert_allclose(d.subtree_com[ids[0]][[0, 2]], centre_of_mass(q[k], P)[0], atol=1e-12)
+    d.qpos[:] = generalized(body_coordinates(THETA[:1], stance_ankle(P), P))[0]
+    mujoco.mj_kinematics(m, d)
+    box = d.geom_xpos[robot.foot_geom]
+    half = m.geom_size[robot.foot_geom]
+    np.testing.assert_allclose([box[0] - half[0], box[0] + half[0]], support_polygon(P), atol=1e-15)
+    assert box[2] == pytest.approx(0.0, abs=1e-15) and half[2] == FOOT_THICKNESS / 2

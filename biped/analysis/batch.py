@@ -24,6 +24,7 @@ from ..engine import kernel
 from ..engine.kernel_api import kernel_constants
 from ..engine.outcomes import OUTCOMES
 from ..engine.phases import FAILURES
+from ..model.kinematics import sole_length
 from ..model.parameters import PROFILES, Parameters
 from ..model.profiles import END_VALUE
 from .checks import EXTREMES, CheckLimits, evaluate
@@ -170,7 +171,7 @@ def simulate_batch(params: Parameters | None = None, *, chunk_size: int = 10_000
             progress(part.stop - part.start)
     status = info[:, 0].astype(np.int64)
     outcomes = {name: values[:, k].copy() for k, name in enumerate(OUTCOMES)}
-    checks = evaluate({k: outcomes[k] for k in EXTREMES}, params.l0, params.total_mass * params.g, limits)
+    checks = evaluate({k: outcomes[k] for k in EXTREMES}, sole_length(params), params.total_mass * params.g, limits)
     names = np.array([""] + list(FAILURES))
     failed = status != kernel.OK
     return BatchResult(params=params, parameters=config, outcomes=outcomes, checks=checks, failure=names[status],

@@ -10,7 +10,8 @@ forces or the joints can reach the angles. The checks, each a number and a pass/
   would fail it by construction);
 - ``required_friction``: max |R_x| / R_y over the stance, against the friction coefficient ``mu``.
   Eq. (13) makes R point from the foot centre to the CoM, so it equals max |x_cm| / y_cm;
-- ``zmp_inside_support``: the ZMP within the foot, [-l0/2, l0/2] (eq. 14 puts it at 0);
+- ``zmp_inside_support``: the ZMP within the sole, [-(heel + toe)/2, (heel + toe)/2] about its centre
+  (:func:`biped.model.kinematics.support_polygon`; [-l0/2, l0/2] in the paper's body; eq. 14 puts it at 0);
 - ``min_point_height`` (m): the lowest point of the robot over the jump, >= 0 (no point below ground);
 - ``joint_limits_ok``: knee and hip flexion within :class:`CheckLimits` over the whole jump;
 - ``max_vertical_grf`` (N): the largest R_y of the samples; ``max_vertical_grf_averaged`` (N): the
@@ -42,7 +43,7 @@ import numpy as np
 
 from ..engine.trajectory import Trajectory
 from ..model import samples
-from ..model.kinematics import lowest_point_height
+from ..model.kinematics import lowest_point_height, sole_length
 from .inverse_dynamics import JOINTS, joint_loads
 from .limits import CheckLimits
 
@@ -136,7 +137,8 @@ def summary(trajectory: Trajectory, actuators: bool = False,
 def evaluate(extremes: dict, foot_length, weight, limits: CheckLimits = CheckLimits()) -> dict:
     """Pass/fail of every check from :func:`summary`'s extremes (floats or arrays of shape (N,)).
 
-    ``foot_length`` is l0 (m), ``weight`` is m g (N).
+    ``foot_length`` is the sole's length heel + toe (m; l0 in the paper's body: :func:`sole_length`), ``weight``
+    is m g (N).
     """
     e = {k: np.asarray(v, dtype=float) for k, v in extremes.items()}
     checks = {
@@ -177,7 +179,7 @@ def evaluate(extremes: dict, foot_length, weight, limits: CheckLimits = CheckLim
 def check_jump(trajectory: Trajectory, limits: CheckLimits = CheckLimits()) -> dict:
     """Every check of one jump as plain Python values (for results.json's ``"checks"``)."""
     p = trajectory.params
-    checks = evaluate(summary(trajectory, actuators=True, grf_window=limits.grf_window), p.l0, p.total_mass * p.g,
+    checks = evaluate(summary(trajectory, actuators=True, grf_window=limits.grf_window), sole_length(p), p.total_mass * p.g,
                       limits)
     record = {k: (bool(v) if v.dtype == bool else float(v)) for k, v in checks.items()}
     record["limits"] = asdict(limits)

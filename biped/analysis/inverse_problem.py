@@ -30,6 +30,7 @@ from scipy.optimize import minimize
 from ..engine.jump import simulate
 from ..engine.trajectory import Trajectory
 from ..errors import JumpError
+from ..model.kinematics import sole_length
 from ..model.parameters import Parameters
 from .checks import CheckLimits, evaluate, summary
 from .limits import PRESETS
@@ -197,7 +198,7 @@ def _verify(problem: _Problem, x, message: str, tolerance: float) -> JumpDesign:
         violations.append(f"landing distance {distance:.3f} m instead of {problem.D:.3f} m")
     if clearance < problem.H - tolerance:
         violations.append(f"foot {clearance:.3f} m high over the wall, below H = {problem.H:.3f} m")
-    flags = evaluate(summary(trajectory), params.l0, params.total_mass * params.g, problem.limits)
+    flags = evaluate(summary(trajectory), sole_length(params), params.total_mass * params.g, problem.limits)
     for key in ("unilateral_contact", "friction_ok", "zmp_inside_support", "above_ground", "joint_limits_ok"):
         if not bool(flags[key]):
             violations.append(f"check {key} fails")

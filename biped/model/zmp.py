@@ -70,8 +70,9 @@ def zmp_moment(q, qdd, params) -> np.ndarray:
 def zmp_x(q, qdd, params) -> np.ndarray:
     """Abscissa of the zero moment point on the ground, m, (N,): eq. (14)'s moment over R_y.
 
-    Eq. (14) in stance makes it 0: the ZMP at the centre of the foot, the middle of the support
-    polygon [-l0/2, l0/2].
+    Eq. (14) in stance makes it 0: the ZMP at the centre of the sole, the middle of the support
+    polygon [-(heel + toe)/2, (heel + toe)/2] (:func:`biped.model.kinematics.support_polygon`; [-l0/2, l0/2]
+    in the paper's body).
     """
     return zmp_abscissa(zmp_moment(q, qdd, params), ground_reaction_force(qdd, params)[:, 1])
 

@@ -13,6 +13,7 @@ from typing import NamedTuple
 import mujoco
 import numpy as np
 
+from ..model.kinematics import foot_offset, sole_length
 from .mjcf import Robot, non_foot_floor_contacts
 
 #: A contact point within this fraction of the foot's half length from the heel (toe) counts as the
@@ -64,9 +65,12 @@ def along_foot(robot: Robot, d: mujoco.MjData, touching=None) -> list[float]:
 
 def foot_flat(robot: Robot, along: list[float]) -> bool:
     """The foot is flat when it touches the floor near both its heel and its toe (contact points within
-    :data:`FLAT_FRACTION` of the foot's half length from each end); ``along`` from :func:`along_foot`."""
-    end = (1.0 - FLAT_FRACTION) * robot.params.l0 / 2
-    return bool(along) and min(along) <= -end and max(along) >= end
+    :data:`FLAT_FRACTION` of the sole's half length from each end); ``along`` from :func:`along_foot`
+    (from the foot's CoM, whose sole's centre is ``(toe - heel) / 2 - foot_offset`` from it along the foot)."""
+    p = robot.params
+    end = (1.0 - FLAT_FRACTION) * sole_length(p) / 2
+    centre = (p.toe - p.heel) / 2 - foot_offset(p)[0]
+    return bool(along) and min(along) - centre <= -end and max(along) - centre >= end
 
 
 def read(robot: Robot, d: mujoco.MjData) -> Contacts:

@@ -17,11 +17,14 @@ the sum of the hinge angles from the root to it, one to one with MODEL.md's angl
 generalised force on a joint is a counter-clockwise torque of the link below on the link above: the
 sign of :mod:`biped.analysis.inverse_dynamics`' ``tau``.
 
-Each link body has its frame at its proximal joint with the link along its local +x axis; its centre of
-mass sits at (l_i / 2, 0, 0) (the foot's at its origin: the ankle is the foot's centre, eqs. 4-5) with
-the inertia I_i about the sagittal axis given explicitly (``<inertial>``), so the collision geometry adds
-no mass. The foot is a box of length l0 and thickness :data:`FOOT_THICKNESS` centred on the ankle with
-friction ``mu``; the floor is a plane at z = -FOOT_THICKNESS / 2, so the sole touches it when the ankle is
+Each link body above the foot has its frame at its proximal joint with the link along its local +x axis;
+its centre of mass sits at (com_i l_i, 0, perp_i) (local +z is the counter-clockwise normal of the link:
+MODEL.md's general body; (l_i / 2, 0, 0) in the paper's) with the inertia I_i about the sagittal axis
+given explicitly (``<inertial>``), so the collision geometry adds no mass. The foot's frame is its centre
+of mass, the ankle at minus :func:`biped.model.kinematics.foot_offset` from it. The foot is a box of
+thickness :data:`FOOT_THICKNESS` spanning the sole, ``heel`` behind to ``toe`` ahead of the ankle, its
+mid-plane ``ankle_height`` below the ankle (in the paper's body: length l0, centred on the ankle), with
+friction ``mu``; the floor is a plane at z = -FOOT_THICKNESS / 2, so the box touches it when the sole is
 at height 0 (MODEL.md: the ground is y = 0 under the flat foot). Shank, thigh and torso carry capsules
 (contact with the floor only, never with each other: the folded start posture overlaps them) so that a
 link other than the foot touching the floor can be seen (:func:`non_foot_floor_contacts`).
@@ -42,7 +45,7 @@ import mujoco
 import numpy as np
 
 from ..analysis.checks import CheckLimits
-from ..model.kinematics import PHI, X, Y
+from ..model.kinematics import PHI, X, Y, across, chain, foot_offset
 from ..model.parameters import Parameters
 
 
@@ -98,17 +101,21 @@ def mjcf(params: Parameters, *, mu: float = CheckLimits.mu, timestep: float = TI
     """
     if not (isinstance(mu, (int, float)) and np.isfinite(mu) and mu > 0):
         raise ValueError(f"mu: {mu!r} must be a positive number")
-    l0, l1, l2, l3 = params.lengths
+    _, l1, l2, l3 = params.lengths
     m0, m1, m2, m3 = params.masses
     i0, i1, i2, i3 = params.inertias
+    a1, a2, a3 = np.diag(chain(params))
+    e1, e2, e3 = across(params)
+    fx, fy = foot_offset(params)
+    sole = (-fx + (params.toe - params.heel) / 2 + 0.0, -fy - params.ankle_height + 0.0)  # + 0.0: no -0.0
     h = FOOT_THICKNESS / 2
     solref, solimp = _vec(*SOLREF), _vec(*SOLIMP)
 
-    def inertial(mass, inertia, x):
+    def inertial(mass, inertia, x, z=0.0):
         # principal axes along the link: the link's axis (x) gets the tiny axial inertia, the sagittal
         # axis (y) the model's I_i, z the same (a bar); triangle inequality holds.
         diagonal = _vec(AXIAL_INERTIA, inertia, inertia)
-        return f'<inertial pos="{_vec(x, 0, 0)}" mass="{mass!r}" diaginertia="{diagonal}"/>'
+        return f'<inertial pos="{_vec(x, 0, z)}" mass="{mass!r}" diaginertia="{diagonal}"/>'
 
     def capsule(name, start, end):
         return (f'<geom name="{name}" type="capsule" fromto="{_vec(start, 0, 0, end, 0, 0)}" size="{LINK_RADIUS!r}" '
@@ -127,19 +134,19 @@ def mjcf(params: Parameters, *, mu: float = CheckLimits.mu, timestep: float = TI
       <joint name="root_z" type="slide" axis="0 0 1" pos="0 0 0" limited="false"/>
       <joint name="root_pitch" {hinge}/>
       {inertial(m0, i0, 0.0)}
-      <geom name="foot" type="box" size="{_vec(l0 / 2, FOOT_WIDTH / 2, h)}" contype="1" conaffinity="0" condim="3"
-            friction="{_vec(mu, 0.005, 0.0001)}" solref="{solref}" solimp="{solimp}"/>
-      <body name="shank" pos="0 0 0">
+      <geom name="foot" type="box" pos="{_vec(sole[0], 0, sole[1])}" size="{_vec((params.heel + params.toe) / 2, FOOT_WIDTH / 2, h)}"
+            contype="1" conaffinity="0" condim="3" friction="{_vec(mu, 0.005, 0.0001)}" solref="{solref}" solimp="{solimp}"/>
+      <body name="shank" pos="{_vec(-fx + 0.0, 0, -fy + 0.0)}">
         <joint name="ankle" {hinge}/>
-        {inertial(m1, i1, l1 / 2)}
+        {inertial(m1, i1, a1, e1)}
         {capsule("shank", SHANK_BARE_FRACTION * l1, l1)}
         <body name="thigh" pos="{_vec(l1, 0, 0)}">
           <joint name="knee" {hinge}/>
-          {inertial(m2, i2, l2 / 2)}
+          {inertial(m2, i2, a2, e2)}
           {capsule("thigh", 0.0, l2)}
           <body name="torso" pos="{_vec(l2, 0, 0)}">
             <joint name="hip" {hinge}/>
-            {inertial(m3, i3, l3 / 2)}
+            {inertial(m3, i3, a3, e3)}
             {capsule("torso", 0.0, l3)}
           </body>
         </body>
