@@ -11,7 +11,7 @@ import numpy as np
 
 from ..engine.linear_systems import solve3_batched, solve_dense
 from ..model.generated import batched
-from ..model.kinematics import body_coordinates
+from ..model.kinematics import body_coordinates, stance_ankle
 from ..model.parameters import Parameters
 
 
@@ -24,7 +24,7 @@ def stance_condition(theta, params: Parameters, formulation: str = "body") -> np
     theta = np.atleast_2d(np.asarray(theta, dtype=float))
     a = 2.0 * params.g  # any value: A does not depend on it
     if formulation == "body":
-        q = body_coordinates(theta, (0.0, 0.0), params)
+        q = body_coordinates(theta, stance_ankle(params), params)  # in stance: the sole on the ground
         entries = batched.stance_body(q.T, np.zeros_like(q).T, a, params.model_constants)
         return np.asarray(solve_dense(entries, 12)[1], dtype=float).reshape(-1)
     if formulation == "reduced":
