@@ -94,6 +94,14 @@ def test_the_h1_stands_through_a_small_plan_on_its_feet_alone(world, standing):
     assert np.all(r.ctrl >= world.ctrlrange[:, 0]) and np.all(r.ctrl <= world.ctrlrange[:, 1])
     assert not any(verdict.saturation.values())
     assert np.max(np.abs(r.q[on_plan][:, PHI[3]] - r.planned_torso[on_plan])) < 0.05
+    # the centre of pressure at the end lies on the soles, between the feet
+    d = world.data()
+    d.qpos[:], d.qvel[:], d.ctrl[:] = r.qpos[-1], r.qvel[-1], r.ctrl[-1]
+    mujoco.mj_forward(world.model, d)
+    seen = world.contacts(d)
+    ankle_x = d.xanchor[world.leg_joints[0, 0], 0]
+    assert seen.foot and seen.others == () and abs(seen.cop[1]) < 0.05
+    assert ankle_x - world.body.heel < seen.cop[0] < ankle_x + world.body.toe
 
 
 def test_torques_beyond_ctrlrange_are_clipped_and_timed(world):

@@ -52,12 +52,20 @@ class Contacts3D(NamedTuple):
     feet : (2,) bool, each foot (left, right: the mapping's legs' order) touches the floor.
     foot_force : (2,) N, each foot's vertical contact force.
     others : tuple of the names of the other bodies touching the floor, sorted.
+    cop : (2,) m, (x, y) of the centre of pressure (the contact points weighted by their normal force); where
+        nothing touches, (nan, nan).
     """
 
     grf: np.ndarray
     feet: np.ndarray
     foot_force: np.ndarray
     others: tuple
+    cop: np.ndarray
+
+    @property
+    def foot(self) -> bool:
+        """A foot touches the floor (the planar :class:`biped.mujoco.contacts.Contacts`' ``foot``)."""
+        return bool(np.any(self.feet))
 
 
 class H1World:
@@ -150,11 +158,24 @@ class H1World:
         return np.array([*q[:3], np.arctan2(r[2, 1], r[2, 2]), np.arcsin(np.clip(-r[2, 0], -1, 1)),
                          np.arctan2(r[1, 0], r[0, 0])])
 
+    # -- what sim.run would call on a robot (docs/h1-replay.md) -------------------------------------------
+    def state(self, d: mujoco.MjData):
+        """(q, qd) of :meth:`planar_state`."""
+        return self.planar_state(d)
+
+    def actuate(self, d: mujoco.MjData, torque) -> None:
+        """The actuators' controls: ``torque`` (nu,) N m clipped to their ``ctrlrange``."""
+        d.ctrl[:] = np.clip(torque, self.ctrlrange[:, 0], self.ctrlrange[:, 1])
+
+    def joint_torque(self, d: mujoco.MjData) -> np.ndarray:
+        """The actuators' forces (nu,), N m, of the current ``mj_forward``."""
+        return d.actuator_force.copy()
+
     # -- contacts -------------------------------------------------------------------------------------
     def contacts(self, d: mujoco.MjData) -> Contacts3D:
         """The :class:`Contacts3D` of the current ``mj_forward``: every contact of the floor geom at
         distance <= 0, its other geom's body named."""
-        force6, grf = np.zeros(6), np.zeros(3)
+        force6, grf, moment, normal = np.zeros(6), np.zeros(3), np.zeros(2), 0.0
         feet, foot_force, others = np.zeros(len(self.feet), bool), np.zeros(len(self.feet)), set()
         c, n, floor = d.contact, d.ncon, self.floor_geom
         geom1, geom2, frames = c.geom1[:n], c.geom2[:n], c.frame[:n]
@@ -164,6 +185,8 @@ class H1World:
             on_first = int(geom1[i]) == floor
             world = world if on_first else -world  # the force on geom2 from geom1: on the robot
             grf += world
+            moment += c.pos[i, :2] * force6[0]
+            normal += force6[0]
             body = int(self.model.geom_bodyid[geom2[i] if on_first else geom1[i]])
             k = self._foot_index.get(body)
             if k is None:
@@ -171,7 +194,8 @@ class H1World:
             else:
                 feet[k] = True
                 foot_force[k] += world[2]
-        return Contacts3D(grf, feet, foot_force, tuple(sorted(others)))
+        cop = moment / normal if normal > 0 else np.full(2, np.nan)
+        return Contacts3D(grf, feet, foot_force, tuple(sorted(others)), cop)
 
     # -- the start ------------------------------------------------------------------------------------
     def pose(self, phi, x: float = 0.0) -> np.ndarray:
@@ -258,7 +282,7 @@ def run(world: H1World, d: mujoco.MjData, controller, *, start: float = 0.0, del
     ``ctrlrange``, the forward dynamics again, the record, then one ``mj_step`` (the model's integrator) of
     the command's ``step``. The piece that moves into ``sim.run`` (docs/h1-replay.md).
     """
-    model, low, high = world.model, world.ctrlrange[:, 0], world.ctrlrange[:, 1]
+    model = world.model
     actuators = DelayLine(delay, controller.resting)
     log = {key: [] for key in _LOGGED}
     diverged, plan_end, t = None, None, start
@@ -267,13 +291,13 @@ def run(world: H1World, d: mujoco.MjData, controller, *, start: float = 0.0, del
         if not (np.all(np.isfinite(d.qvel)) and np.max(np.abs(d.qvel)) < DIVERGED_RATE):
             diverged = float(t)
             break
-        q, qd = world.planar_state(d)
+        q, qd = world.state(d)
         seen = Observation(q, qd, d, world.contacts(d), log["ctrl"][-1] if log["ctrl"] else None)
         command: Command = controller(t, seen)
         if command.hold and plan_end is None:
             plan_end = len(log["t"])
         request = np.asarray(command.torque, dtype=float)
-        d.ctrl[:] = np.clip(actuators(t, request) if command.delayed else request, low, high)
+        world.actuate(d, actuators(t, request) if command.delayed else request)
         mujoco.mj_forward(model, d)
         after = world.contacts(d)
         for key, value in zip(_LOGGED, (t, d.qpos, d.qvel, q, qd, request, d.ctrl, after.grf, after.feet,
