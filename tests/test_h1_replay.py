@@ -158,3 +158,16 @@ def test_the_h1_crouches_and_rises_on_its_feet(world):
     planned = np.interp(r.t[on_plan], plan[0], controller.angles[:, 1])
     assert np.max(np.abs(r.qpos[on_plan][:, knees] - planned[:, None])) < 0.05
     assert np.max(planned) - np.min(planned) == pytest.approx(0.3, abs=1e-3)
+
+
+def test_the_h1_stands_with_its_commands_two_milliseconds_late(world):
+    """The delay line of sim.run (the 3D campaign's actuation delay): the resting torques hold the start
+    until the first command arrives, and the standing plan still stands."""
+    t, q, tau = hr.standing_plan(world)
+    controller = hr.H1Replay(world, t, q, tau, settle=0.5)
+    d = world.data()
+    d.qpos[:] = world.pose(q[0, PHI])
+    r = run(world, d, controller, start=controller.start, delay=2e-3)
+    assert r.ctrl[0] == pytest.approx(np.clip(controller.resting, world.ctrlrange[:, 0], world.ctrlrange[:, 1]))
+    verdict = hv.judge(world, r)
+    assert verdict.stood, verdict.why

@@ -42,6 +42,8 @@ SLOW = (
     "tests/test_error_control.py::test_near_singular_jump_is_right_or_unresolved[body]",
     "tests/test_mujoco_replay.py::test_the_landing_aware_jump_stands_where_the_papers_falls",
     "tests/test_sim.py::test_the_campaign_in_parallel_is_the_serial_campaign",
+    # the H1's 3D replay of a 2 s crouch (5001 steps of the 19-joint model)
+    "tests/test_h1_replay.py::test_the_h1_crouches_and_rises_on_its_feet",
     # the closed loop's cases beyond its nominal landing (test_closed_loop_replans_and_stands_nominally)
     "tests/test_campaign.py::test_the_robot_weighs_itself_and_the_controller_puts_the_difference_on_the_torso",
     "tests/test_campaign.py::test_the_closed_loop_weighs_a_heavy_torso_and_flies_with_the_angular_momentum_it_measured",
