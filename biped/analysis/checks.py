@@ -55,6 +55,7 @@ from ..engine.outcomes import smooth_max, smooth_min
 from ..engine.trajectory import Trajectory
 from ..model import samples
 from ..model.kinematics import lowest_point_height, sole_length
+from ..model.samples import ankle_angle
 from .inverse_dynamics import JOINTS, joint_loads
 from .limits import CheckLimits
 
@@ -64,14 +65,6 @@ __all__ = ["CheckLimits", "ankle_angle", "averaged_peak", "check_jump", "evaluat
 def joint_flexion(q) -> np.ndarray:
     """Knee and hip flexion, rad, (N, 2), unwrapped along the samples (see the module docstring)."""
     return samples.flexion(np.ascontiguousarray(np.atleast_2d(q), dtype=float))
-
-
-def ankle_angle(q) -> np.ndarray:
-    """The ankle angle phi1 - phi0, rad, (N,), unwrapped along the samples (as ``numpy.unwrap``) and started
-    on the branch nearest pi/2 (see the module docstring)."""
-    q = np.atleast_2d(np.asarray(q, dtype=float))
-    raw = np.unwrap(q[:, 5] - q[:, 2])
-    return raw - 2 * np.pi * np.round((raw[0] - np.pi / 2) / (2 * np.pi))
 
 
 def ankle_extremes(trajectory: Trajectory) -> dict[str, float]:

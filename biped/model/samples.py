@@ -123,6 +123,14 @@ def flexion(q):
     return out
 
 
+def ankle_angle(q) -> np.ndarray:
+    """The ankle angle phi1 - phi0, rad, (N,), unwrapped along the samples (as ``numpy.unwrap``) and started
+    on the branch nearest pi/2 (:mod:`biped.analysis.checks` judges its range)."""
+    q = np.atleast_2d(np.asarray(q, dtype=float))
+    raw = np.unwrap(q[:, 5] - q[:, 2])
+    return raw - 2 * np.pi * np.round((raw[0] - np.pi / 2) / (2 * np.pi))
+
+
 @jit
 def joint_rates(qd):
     """Joint speeds, rad/s, (N, 3): ankle phi1' - phi0', knee phi2' - phi1', hip phi3' - phi2'."""
