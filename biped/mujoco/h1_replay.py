@@ -125,7 +125,8 @@ class H1Replay:
         u = np.zeros(world.model.nu)
         kp, kd = np.asarray(g.leg_kp, dtype=float), np.asarray(g.leg_kd, dtype=float)
         for joints, actuators in zip(world.leg_joints, world.leg_actuators):
-            u[actuators] = leg_torque + kp * (angle - qpos[world.qpos_of(joints)]) + kd * (rate - qvel[world.qvel_of(joints)])
+            u[actuators] = (leg_torque + kp * (angle - qpos[world.qpos_of(joints)])
+                            + kd * (rate - qvel[world.qvel_of(joints)]))
         held = world.held_joints
         u[world.held_actuators] = (self.held_gains[:, 0] * (self.held_target - qpos[world.qpos_of(held)])
                                    - self.held_gains[:, 1] * qvel[world.qvel_of(held)])
@@ -185,7 +186,8 @@ def standing_plan(world, duration: float = 0.5, samples: int = 11):
     """(t, q, torque): standing still for ``duration`` s at ``home`` turned about the ankle so that the CoM
     is over the sole's centre (:func:`balanced`), quasi-static torques."""
     phi = np.tile(balanced(world.body, home_angles(world)), (samples, 1))
-    return np.linspace(0.0, duration, samples), world.body.body_coordinates(phi), static_torques(world.body, phi, _g(world))
+    t = np.linspace(0.0, duration, samples)
+    return t, world.body.body_coordinates(phi), static_torques(world.body, phi, _g(world))
 
 
 def crouch_plan(world, depth: float = 0.3, duration: float = 2.0, samples: int = 201):

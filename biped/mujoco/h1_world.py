@@ -225,7 +225,8 @@ class H1World:
     def lowest_foot_point(self, d: mujoco.MjData) -> float:
         """The lowest z, m, of the feet's contact geoms (spheres and capsules) after ``mj_kinematics``."""
         model, lowest = self.model, np.inf
-        for g in np.flatnonzero(np.isin(model.geom_bodyid, self.feet) & (model.geom_contype | model.geom_conaffinity > 0)):
+        colliding = (model.geom_contype | model.geom_conaffinity) > 0
+        for g in np.flatnonzero(np.isin(model.geom_bodyid, self.feet) & colliding):
             kind, size = model.geom_type[g], model.geom_size[g]
             if kind == mujoco.mjtGeom.mjGEOM_SPHERE:
                 low = d.geom_xpos[g, 2] - size[0]
