@@ -237,11 +237,50 @@ def test_the_h1_preset_is_the_lumped_h1s_own_limits():
     assert differ == {"ankle_min", "ankle_max", "knee_min", "hip_min", "hip_max"}
 
 
-def test_the_nearest_parameters_hold_the_lengths_masses_and_inertias():
+def test_the_parameters_are_the_h1s_general_body():
+    """The lengths, masses and inertias, and each CoM in the model's convention: along the link from its lower
+    joint as a fraction, across it counter-clockwise (the foot's from the heel along the sole, above the ankle)."""
     b = body()
     p = b.parameters(Ts=0.3)
     assert p.lengths == b.length and p.masses == b.mass and p.inertias == b.inertia and p.Ts == 0.3
     assert p.total_mass == pytest.approx(51.437, abs=1e-12)
+    assert (p.heel, p.toe, p.ankle_height) == (b.heel, b.toe, b.ankle_height)
+    assert kinematics.sole_length(p) == pytest.approx(p.l0, abs=1e-15)
+    assert kinematics.foot_offset(p) == pytest.approx((b.com_along[0], b.com_across[0]), abs=1e-15)
+    np.testing.assert_allclose(np.diag(kinematics.chain(p)), b.com_along[1:], atol=1e-15)
+    np.testing.assert_allclose(kinematics.across(p), b.com_across[1:], atol=0)
+    assert (p.com1, p.com2) == pytest.approx(b.com_fraction, abs=1e-15)
+    assert p.perp0 == pytest.approx(-0.045, abs=1e-4) and p.com0 == pytest.approx((0.035 + 0.0672) / 0.175, abs=1e-3)
+
+
+def _planar_com(robot, q):
+    """The project's MuJoCo model posed at q (12,): the whole-body CoM from the ankle's anchor (x, z), m,
+    and the whole mass, kg."""
+    data = robot.data()
+    data.qpos[:] = mjcf.generalized(q)[0]
+    mujoco.mj_forward(robot.model, data)
+    root, ankle = robot.body_ids[0], robot.model.joint("ankle").id
+    return data.subtree_com[root][[0, 2]] - data.xanchor[ankle][[0, 2]], robot.model.body_subtreemass[root]
+
+
+@pytest.mark.parametrize("pose", [None, *POSES])
+def test_the_parameters_have_the_h1s_com_in_the_planar_mujoco_model_and_the_kinematics(pose):
+    """At home and at each pose set through the joint map: the H1's own model (subtree_com of the pelvis), the
+    planar MuJoCo model written from ``parameters()`` (biped.mujoco.mjcf) and biped.model.kinematics on the
+    body coordinates of the same angles give one whole-body CoM from the ankle, and one mass."""
+    b, m = body(), model()
+    p = b.parameters()
+    data, frames = measured(None if pose is None else POSES[pose])
+    phi, ankle = frames.phi[0], frames.anchors[0, 0]
+    root = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "pelvis")
+    h1_com = data.subtree_com[root][[0, 2]] - ankle
+    planar_com, planar_mass = _planar_com(mjcf.build(p), b.body_coordinates(phi))
+    assert np.abs(planar_com - h1_com).max() < 1e-9
+    assert abs(planar_mass - m.body_subtreemass[root]) < 1e-9 and abs(p.total_mass - m.body_mass.sum()) < 1e-9
+    # kinematics.body_coordinates has the foot flat: the pose turned by -phi0 about the ankle, and turned back
+    flat = kinematics.centre_of_mass(kinematics.body_coordinates(phi[1:] - phi[0], (0.0, 0.0), p), p)[0]
+    c, s = math.cos(phi[0]), math.sin(phi[0])
+    assert np.abs(np.array([c * flat[0] - s * flat[1], s * flat[0] + c * flat[1]]) - h1_com).max() < 1e-9
 
 
 def _without(name):

@@ -103,17 +103,24 @@ class LumpedBody:
         return centre_of_mass(self.body_coordinates(phi, ankle), self.parameters())
 
     def parameters(self, **changes) -> Parameters:
-        """The nearest :class:`~biped.model.parameters.Parameters`: the lengths (l0 the sole's length), the
-        masses and the inertias about each link's CoM, the rest its defaults or ``changes``.
+        """This robot's general planar body (MODEL.md, "The general body") as
+        :class:`~biped.model.parameters.Parameters`, the rest its defaults or ``changes``.
 
-        The paper's model puts every CoM at mid-link (the foot's at the ankle) and the ankle at the sole's
-        centre with no height; this robot's CoMs (``com_along``, ``com_across``), its ankle height and its
-        sole's place (``heel``, ``toe``) differ, and a jump of these Parameters is not this robot's jump
-        until the planar model takes them (issue 27, item 1). Masses and inertias are exact.
+        Exact: the lengths (l0 the sole's ``heel + toe``, l3 the torso's reach), the masses, the inertias
+        about each link's CoM, the CoMs (``com1``..``com3`` = ``com_along / length``, ``perp1``..``perp3`` =
+        ``com_across``, both in the link frames of this module, which are the model's: along from the lower
+        joint, across counter-clockwise of the link's direction; the foot's ``com0`` = (``heel`` +
+        ``com_along``) / l0 of the sole from the heel, ``perp0`` = ``com_across`` above the ankle), the
+        ankle's height and the sole's ``heel`` and ``toe``. The held joints (arms, waist, hip yaw and roll)
+        stay at the pose, and the robot's small lateral asymmetry is not in a planar model.
         """
         values = {f"l{i}": self.length[i] for i in range(4)}
         values.update({f"m{i}": self.mass[i] for i in range(4)})
         values.update({f"I{i}": self.inertia[i] for i in range(4)})
+        values["com0"] = (self.heel + self.com_along[0]) / self.length[0]
+        values.update({f"com{i}": self.com_along[i] / self.length[i] for i in range(1, 4)})
+        values.update({f"perp{i}": self.com_across[i] for i in range(4)})
+        values.update(ankle_height=self.ankle_height, heel=self.heel, toe=self.toe)
         values.update(changes)
         return Parameters(**values)
 
