@@ -27,7 +27,8 @@ SAFE, SAFE_PLAN = _bound.SAFE_JUMP, _bound.SAFE_PLAN  # notebook 9's start (docs
 # the collocation's names this script uses, under one prefix
 op = SimpleNamespace(H1=_problem.H1, Problem=_problem.Problem, guess_from_trajectory=_guess.guess_from_trajectory,
                      guess_from_solution=_guess.guess_from_solution, Solution=_solution.Solution,
-                     solve_staged=_solve.solve_staged, trajectory=_reading.trajectory, defects=_reading.defects)
+                     solve_staged=_solve.solve_staged, trajectory=_reading.trajectory, defects=_reading.defects,
+                     active_constraints=_reading.active_constraints)
 
 FAILED = ("unilateral_contact", "friction_ok", "zmp_inside_support", "above_ground", "joint_limits_ok",
           "grf_ok", "torque_ok", "speed_ok", "power_ok")

@@ -20,7 +20,8 @@ def test_help_names_every_option():
     result = subprocess.run([sys.executable, "-m", "biped", "optimal", "--help"], capture_output=True, text=True,
                             timeout=120)
     assert result.returncode == 0
-    for option in ("--distance D", "--limits NAME", "--robust, --no-robust", "--nodes NS,NF,NL", "--out F.npz"):
+    for option in ("--distance D", "--limits NAME", "--robust, --no-robust", "--nodes NS,NF,NL", "--starts N",
+                   "--processes P", "--landing-grf MG", "--out F.npz"):
         assert option in result.stdout, option
 
 
@@ -29,7 +30,7 @@ def test_help_names_every_option():
     (["--distance", "0"], "--distance: 0 must be a positive distance, m"),
     (["--distance", "abc"], "--distance: 'abc' is not a number"),
     (["--distance", "nan"], "--distance: nan must be a positive distance"),
-    (["--limits", "h2"], "--limits: unknown preset 'h2'; expected one of h1, geometric"),
+    (["--limits", "h2"], "--limits: unknown preset 'h2'; expected one of paper_scale, h1"),
     (["--nodes", "4,4"], "--nodes: '4,4' must be three whole numbers"),
     (["--nodes", "4,1,4"], "--nodes: 4,1,4: each must be from 2 to 100"),
 ])
@@ -82,9 +83,10 @@ def canned(monkeypatch):
     class Canned:
         answers: list = []
         asked: list = []
+        options: dict = {}
 
-    def solve_bound(params, stages, guess):
-        Canned.asked = stages
+    def solve_bound(params, stages, guess, **options):
+        Canned.asked, Canned.options = stages, options
         return Canned.answers
 
     monkeypatch.setattr(bound, "solve_bound", solve_bound)
@@ -128,15 +130,56 @@ def test_a_distance_beyond_the_farthest_jump_exits_3_and_writes_nothing(tmp_path
     assert list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.parametrize("args, message", [
+    (["--starts", "0"], "--starts: '0' must be a whole number from 1 to 8"),
+    (["--starts", "9"], "--starts: 9 is more than the 8 there are"),
+    (["--starts", "two"], "--starts: 'two' must be a whole number from 1 to 8"),
+    (["--processes", "0"], "--processes: '0' must be a whole number from 1"),
+    (["--landing-grf", "0"], "--landing-grf: 0 must be a positive force, m g"),
+    (["--landing-grf", "inf"], "--landing-grf: inf must be a positive force, m g"),
+    (["--landing-grf", "4"], "--landing-grf: landing_grf: 4.0 m g is above the checks' max_grf 3.5: not a margin"),
+])
+def test_bad_starts_and_landing_ceilings_exit_2_before_the_solve(tmp_path, capsys, no_solve, args, message):
+    assert main(["optimal", *args, "--out", str(tmp_path / "x.npz")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and message in err[0], err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_the_starts_are_printed_with_the_best_and_how_many_reached_it(capsys, canned):
+    starts = [{"label": f"s{k}", "travel": t, "iterations": 100 + k, "status": "Solve_Succeeded"}
+              for k, t in enumerate((1.5, 1.6, 1.6))]
+    best = _solution(1.6)
+    canned.answers = [type(best)(**{**best.__dict__, "solver": {**best.solver, "starts": starts, "start": "s1",
+                                                                "agree": 2}})]
+    assert main(["optimal", "--starts", "3", "--processes", "2", "--landing-grf", "2.5"]) == 0
+    assert canned.options == {"starts": 3, "processes": 2}
+    assert canned.asked[0].margins.landing_grf == 2.5 and canned.asked[0].margins.fraction == bound.ROBUST.fraction
+    text = capsys.readouterr().out
+    assert "start 2 (s2): travel 1.600000 m, 102 iterations, Solve_Succeeded" in text
+    assert "best: s1, reached by 2 of 3 starts" in text
+
+
+def test_the_command_knows_every_start():
+    from biped.analysis.collocation.starts import MAX_STARTS
+
+    assert command.MAX_STARTS == MAX_STARTS
+
+
 @pytest.mark.slow
 def test_a_real_solve_of_a_coarse_mesh(tmp_path):
-    """The farthest jump on the 4/4/5 mesh, solved by the command from the safe jump (about half a minute
-    here): it converges, its constraints hold, and the file holds it."""
+    """The farthest jump on the 4/4/5 mesh as the best of three starts, solved by the command in two
+    spawned processes (a few minutes here): it converges, its constraints hold, each start has its line,
+    and the file holds the best with every start's record. (From the safe jump alone the coarse mesh's
+    solve stops at a 5 cm jump: a local optimum the other starts pass.)"""
     out = tmp_path / "far.npz"
-    result = subprocess.run([sys.executable, "-m", "biped", "optimal", "--nodes", "4,4,5", "--out", str(out)],
-                            capture_output=True, text=True, timeout=900)
+    result = subprocess.run([sys.executable, "-m", "biped", "optimal", "--nodes", "4,4,5", "--starts", "3",
+                             "--processes", "2", "--out", str(out)], capture_output=True, text=True, timeout=1500)
     assert result.returncode == 0, result.stderr
     assert "the farthest jump: converged" in result.stdout
+    assert all(f"start {k} (" in result.stdout for k in range(3)) and "best: " in result.stdout
     data = np.load(out)
     assert data["converged"] and data["constraint_violation"] < 1e-7 and 0.3 < data["travel"] < 2.0
     assert data["s"].shape == (4 + 4 + 5 + 3, 6) and data["iterations"] > 0
+    records = json.loads(str(data["solver"]))["starts"]
+    assert len(records) == 3 and max(r["travel"] for r in records if r["converged"]) == data["travel"]

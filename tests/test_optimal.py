@@ -156,13 +156,15 @@ def test_bad_input_names_the_parameter():
         solve(PARAMS, Problem(margins=ROBUST, rest_offset=0.07), _rest_guess())
 
 
-def test_h1_limits_are_the_h1_preset():
-    """One definition: the collocation's limits are biped.analysis.limits' h1 preset, its landing force
-    the preset's max_grf over grf_window (no second copy)."""
+def test_the_limits_are_the_paper_scale_preset():
+    """One definition: the collocation's limits are biped.analysis.limits' paper_scale preset (H1, the
+    name notebook 9 imports, is it), its landing force the preset's max_grf over grf_window (no second
+    copy)."""
+    from biped.analysis.collocation.problem import PAPER_SCALE
     from biped.analysis.limits import preset
 
-    lim = H1
-    assert lim == preset("h1") and Problem().limits == lim
+    lim = PAPER_SCALE
+    assert lim == preset("paper_scale") and Problem().limits == lim and H1 is lim
     assert (lim.knee_min, lim.knee_max, lim.hip_max) == (0.0, 2.05, 2.5)
     assert lim.hip_min == CheckLimits().hip_min and lim.knee_torque == 600.0 and lim.hip_power == 2300.0
     assert (lim.max_grf, lim.grf_window) == (3.5, 0.005)
@@ -243,7 +245,8 @@ def test_optimal_notebook_writes_its_record(smoke_reports):
 
     results = json.loads((smoke_reports / "results.json").read_text())
     record = results["runs"]["optimal_jump"]
-    assert set(record["solver"]) == {"name", "version", "converged", "iterations", "objective", "seconds"}
+    # (results.json holds no wall-clock time: the solver's seconds are in timings.json)
+    assert set(record["solver"]) == {"name", "version", "converged", "iterations", "objective"}
     assert record["solver"]["name"] == "casadi+ipopt" and record["solver"]["version"] == casadi.__version__
     # the safe jump's row: one of this build's notebook-8 records that passes every check, else the 0.50 m jump
     named = [n for n in ("safe_jump_far", "safe_jump") if f"notebook 8, {n})" in record["safe_jump_row"]]

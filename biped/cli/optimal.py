@@ -1,9 +1,11 @@
 """The ``optimal`` command: ``python -m biped optimal [--distance D] [--limits NAME] [--no-robust]
-[--nodes NS,NF,NL] [--out F.npz]``.
+[--nodes NS,NF,NL] [--starts N] [--processes P] [--landing-grf MG] [--out F.npz]``.
 
 The optimal jump by direct collocation, as notebook 9 computes it (:mod:`biped.analysis.collocation.bound`):
 the farthest jump from the safe 0.50 m jump, or with ``--distance`` the least effort for that foot travel,
-solved from the farthest. Prints the solver's status and the jump; ``--out`` writes the solution's arrays
+solved from the farthest; ``--starts N``: the farthest jump is the best of the first N fixed starts
+(:mod:`biped.analysis.collocation.starts`), each start's travel, iterations and status printed. Prints the
+solver's status and the jump; ``--out`` writes the solution's arrays
 and the solver's status as one ``.npz``, whole or not at all. Every value is checked before the solve.
 Exit status: 0 solved, 3 not converged (or the distance out of reach), 2 a bad value, 1 a failed write.
 """
@@ -21,6 +23,9 @@ import numpy as np
 from ..errors import shorten
 from ..io.outputs import OutputError, check_output, shown_path
 from .args import UsageError, WriteError, parse_number
+
+#: The fixed starts there are (biped.analysis.collocation.starts.MAX_STARTS; a test holds the two equal).
+MAX_STARTS = 8
 
 #: The failing checks named in the summary (biped.analysis.checks' flags).
 CHECK_FLAGS = ("unilateral_contact", "friction_ok", "zmp_inside_support", "above_ground", "joint_limits_ok",
@@ -43,7 +48,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--distance", metavar="D",
                         help="foot travel, m: the least-effort jump of that travel (solved from the farthest "
                              "jump, as notebook 9 does); omitted: the farthest jump")
-    parser.add_argument("--limits", default="h1", metavar="NAME", help="the limit preset (biped.analysis.limits; default h1)")
+    parser.add_argument("--limits", default="paper_scale", metavar="NAME",
+                        help="the limit preset (biped.analysis.limits; default paper_scale)")
     parser.add_argument("--robust", action=argparse.BooleanOptionalAction, default=True,
                         help="the margins a perturbed robot's feedback needs (ROBUST) and a rest with the CoM "
                              "within 5 cm of the foot centre, as notebook 9 (default); --no-robust: the checks' "
@@ -51,6 +57,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--nodes", default="16,12,18", metavar="NS,NF,NL",
                         help="collocation intervals per phase: stance, flight, landing (default 16,12,18; "
                              "4,4,5 is a coarse mesh that solves in a minute)")
+    parser.add_argument("--starts", default="1", metavar="N",
+                        help=f"the farthest jump as the best of the first N of {MAX_STARTS} fixed starts (the safe "
+                             "jump, then seeded perturbations of it; docs/optimal.md), solved in parallel "
+                             "(default 1: the safe jump alone)")
+    parser.add_argument("--processes", metavar="P",
+                        help="processes for --starts (default: one per usable core, at most one per start; "
+                             "the answer is the same for any number)")
+    parser.add_argument("--landing-grf", metavar="MG",
+                        help="the landing's vertical ground force planned under this ceiling, in m g (at most "
+                             "the limits' max_grf, e.g. 2.5-3 under paper_scale's 3.5; default: the margins' share "
+                             "of max_grf)")
     parser.add_argument("--out", metavar="F.npz",
                         help="write the solution's arrays and the solver's status (iterations, converged, "
                              "constraint violation, travel) to F.npz, in a folder that exists")
@@ -68,6 +85,28 @@ def parse_distance(text) -> float | None:
     value = parse_number(text, "--distance")
     if not (math.isfinite(value) and value > 0):
         raise UsageError(f"--distance: {shorten(text)} must be a positive distance, m")
+    return value
+
+
+def parse_count(text, name: str, top: int | None = None) -> int | None:
+    """``--starts`` or ``--processes``: a whole number from 1 (to ``top``); None if not given."""
+    if text is None:
+        return None
+    if not (isinstance(text, str) and _NODES.fullmatch(text.strip())) or int(text) < 1:
+        raise UsageError(f"--{name}: {shorten(repr(text))} must be a whole number from 1"
+                         + (f" to {top}" if top else ""))
+    if top is not None and int(text) > top:
+        raise UsageError(f"--{name}: {shorten(text)} is more than the {top} there are")
+    return int(text)
+
+
+def parse_landing_grf(text) -> float | None:
+    """``--landing-grf MG``: a positive, finite force in m g (None if not given)."""
+    if text is None:
+        return None
+    value = parse_number(text, "--landing-grf")
+    if not (math.isfinite(value) and value > 0):
+        raise UsageError(f"--landing-grf: {shorten(text)} must be a positive force, m g")
     return value
 
 
@@ -112,13 +151,15 @@ def parse_problems(args):
     except ValueError as error:
         raise UsageError(f"--{error}") from None
     nodes = parse_nodes(args.nodes)
+    landing_grf = parse_landing_grf(args.landing_grf)
     params = Parameters.configuration(CONFIG)
-    stages = problems(distance, limits=limits, robust=args.robust, nodes=nodes)
+    stages = problems(distance, limits=limits, robust=args.robust, nodes=nodes, landing_grf=landing_grf)
     for problem in stages:
         try:
             bounds(params, problem)
         except ValueError as error:
-            raise UsageError(f"--limits {args.limits}: {error}") from None
+            name = "--landing-grf" if str(error).startswith("landing_grf") else f"--limits {args.limits}"
+            raise UsageError(f"{name}: {error}") from None
     return params, stages
 
 
@@ -126,10 +167,15 @@ def run_optimal(args) -> int:
     from ..analysis.collocation.bound import safe_guess, solve_bound
 
     params, stages = parse_problems(args)
+    starts = parse_count(args.starts, "starts", MAX_STARTS)
+    processes = parse_count(args.processes, "processes")
     out = parse_out(args.out)
-    print(f"solving {describe(stages[-1])} on a {'/'.join(map(str, stages[0].nodes))} mesh from the safe 0.50 m "
-          "jump (a cold solve of the default mesh takes minutes)", flush=True)
-    solutions = solve_bound(params, stages, safe_guess())
+    source = "the safe 0.50 m jump" if starts == 1 else f"the best of {starts} starts"
+    print(f"solving {describe(stages[-1])} on a {'/'.join(map(str, stages[0].nodes))} mesh from {source}",
+          flush=True)
+    solutions = solve_bound(params, stages, safe_guess(), starts=starts, processes=processes)
+    if starts > 1:
+        print(format_starts(solutions[0].solver))
     violations = []
     for problem, solution in zip(stages, solutions):
         violations.append(violation(params, problem, solution))
@@ -142,6 +188,15 @@ def run_optimal(args) -> int:
         write(out, stages[-1], solutions[-1], violations[-1])
         print(f"wrote {shown_path(out)}")
     return 0 if solutions[-1].converged else 3
+
+
+def format_starts(solver: dict) -> str:
+    """One line per start (travel, iterations, status) and the best's, with how many starts reached it."""
+    lines = [f"  start {k} ({r['label']}): travel {r['travel']:.6f} m, {r['iterations']} iterations, {r['status']}"
+             for k, r in enumerate(solver["starts"])]
+    lines.append(f"best: {solver['start']}, reached by {solver['agree']} of {len(solver['starts'])} starts "
+                 "(travel within 1e-6 m)")
+    return "\n".join(lines)
 
 
 def describe(problem) -> str:

@@ -13,7 +13,7 @@
    landing-aware jumps of :mod:`biped.engine.landing`), at x0 = x_L, the travel;
 4. landing: the foot fixed at x_L (constants), to rest: s_d = s_dd = 0 at the end (static).
 
-**Constraints** (the checks of :mod:`biped.analysis.checks`, with :data:`H1`): R_y >= 0,
+**Constraints** (the checks of :mod:`biped.analysis.checks`, with :data:`PAPER_SCALE`): R_y >= 0,
 |R_x| <= mu R_y, |M_z| <= (l0/2) R_y (ZMP within the foot), R_y <= ``max_grf`` m g; |tau_j| <= tau_max,
 |omega_j| <= omega_max, |tau_j omega_j| <= P_max; knee flexion phi2 - phi1 and hip flexion phi2 - phi3
 within their ranges; every drawn point (foot ends, ankle, knee, hip, head) at y >= 0. They hold at every
@@ -44,10 +44,15 @@ PHASE_CODES = (STANCE, FLIGHT, LANDING)
 #: weight of the effort term in the "travel" problem (objective -x_L + w * effort; effort in s)
 EFFORT_WEIGHT = 1e-3
 
-#: The h1 preset of :mod:`biped.analysis.limits` (torques 80/600/400 N m, speeds 9/14/23 rad/s, powers
-#: 180/2100/2300 W, knee flexion 0..2.05 rad, hip flexion -pi/6..2.5 rad, the vertical ground force at
-#: most ``max_grf`` = 3.5 m g over ``grf_window`` = 5 ms). One definition: the preset's.
-H1 = preset("h1")
+#: The paper_scale preset of :mod:`biped.analysis.limits` (torques 80/600/400 N m, speeds 9/14/23 rad/s,
+#: powers 180/2100/2300 W, knee flexion 0..2.05 rad, hip flexion -pi/6..2.5 rad, the vertical ground force
+#: at most ``max_grf`` = 3.5 m g over ``grf_window`` = 5 ms): the limits the collocation solves under by
+#: default. One definition: the preset's. (The ankle's range is not a constraint of the collocation.)
+PAPER_SCALE = preset("paper_scale")
+
+#: :data:`PAPER_SCALE` under the name notebook 9 imports (the limits were the ``h1`` preset's before
+#: that name went to the Unitree H1's own limits).
+H1 = PAPER_SCALE
 
 
 #: Wide limits for a first stage (:func:`biped.analysis.collocation.solve.solve_staged`): the robot's
@@ -77,6 +82,10 @@ class Margins:
         midpoints, but for the stance's last interval (where it unloads for takeoff) and the landing's
         first (where it loads): a foot all but unloaded in a countermovement lifts under an actuation
         delay (docs/optimal.md).
+    landing_grf : m g, the ceiling the landing plans its vertical ground force under, at every point
+        where the limits hold (None: ``(1 - fraction) max_grf``, as in the stance). Below the checks'
+        ``max_grf`` it leaves a perturbed landing room under the limit (a landing that plans a lower
+        peak needs a longer landing phase: :attr:`Problem.durations`); above it is refused.
     """
 
     fraction: float = 0.02
@@ -85,6 +94,7 @@ class Margins:
     angle: float = 0.01
     friction: float | None = None
     support: float = 0.0
+    landing_grf: float | None = None
 
     def __post_init__(self):
         for name in ("fraction", "length", "zmp", "angle", "support"):
@@ -94,6 +104,10 @@ class Margins:
         if self.friction is not None and not (isinstance(self.friction, (int, float)) and math.isfinite(self.friction)
                                               and self.friction > 0):
             raise ValueError(f"friction: {self.friction!r} must be None or a positive friction coefficient")
+        if self.landing_grf is not None and not (isinstance(self.landing_grf, (int, float))
+                                                 and not isinstance(self.landing_grf, bool)
+                                                 and math.isfinite(self.landing_grf) and self.landing_grf > 0):
+            raise ValueError(f"landing_grf: {self.landing_grf!r} must be None or a positive force, m g")
 
     def mu(self, limits: CheckLimits) -> float:
         """The friction coefficient the design uses under ``limits``; ValueError if above the checks'."""
@@ -102,6 +116,15 @@ class Margins:
         if self.friction > limits.mu:
             raise ValueError(f"friction: {self.friction!r} is above the checks' mu {limits.mu!r}: not a margin")
         return float(self.friction)
+
+    def grf_ceiling(self, limits: CheckLimits) -> float:
+        """m g, the landing's planned ceiling on R_y under ``limits``; ValueError if above their max_grf."""
+        if self.landing_grf is None:
+            return (1.0 - self.fraction) * limits.max_grf
+        if self.landing_grf > limits.max_grf:
+            raise ValueError(f"landing_grf: {self.landing_grf!r} m g is above the checks' max_grf "
+                             f"{limits.max_grf!r}: not a margin")
+        return float(self.landing_grf)
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -152,7 +175,7 @@ class Problem:
     travel: float | None = None
     nodes: tuple = (16, 12, 18)
     grading: tuple = (0.4, 1.0, 4.0)
-    limits: CheckLimits = H1
+    limits: CheckLimits = PAPER_SCALE
     margins: Margins = field(default_factory=Margins)
     check_points: tuple = (0.25, 0.75)
     support_points: tuple = (0.125, 0.25, 0.375, 0.625, 0.75, 0.875)

@@ -9,7 +9,7 @@ import math
 import numpy as np
 
 from ...engine.rk4 import integrate
-from ...engine.trajectory import FLIGHT, Trajectory
+from ...engine.trajectory import FLIGHT, LANDING, Trajectory
 from ...model.gap import GapPolynomials
 from ...model.kinematics import body_accelerations, body_coordinates, body_velocities
 from ...model.parameters import Parameters
@@ -187,7 +187,8 @@ def active_constraints(solution: Solution, params: Parameters, problem: Problem 
                     note(f"{label} max", name)
             if code != FLIGHT and f[1] > 1e-6 * params.total_mass * params.g:
                 weight = params.total_mass * params.g
-                if f[1] >= (1 - within) * keep * lim.max_grf * weight:
+                ceiling = margin.grf_ceiling(lim) if code == LANDING else keep * lim.max_grf
+                if f[1] >= (1 - within) * ceiling * weight:
                     note("vertical ground force", name)
                 if abs(f[0]) >= (1 - within) * keep * margin.mu(lim) * f[1]:
                     note("friction", name)

@@ -23,12 +23,15 @@ from .transcription import Transcription, mesh
 
 
 def ipopt_options(problem: Problem, verbose: bool = False) -> dict:
-    """CasADi's options for IPOPT on ``problem``: its tolerance and iteration limit, the adaptive barrier,
-    constraints held to 1e-8 (the contact equalities, scaled by 1e3, to 1e-11 m), the acceptable stop at
-    1e-5, and the problem expanded to scalar operations."""
+    """CasADi's options for IPOPT on ``problem``: its tolerance and iteration limit, the monotone
+    (Fiacco-McCormick) barrier, constraints held to 1e-8 (the contact equalities, scaled by 1e3, to
+    1e-11 m), the acceptable stop at 1e-5, exact second derivatives (CasADi's), and the problem expanded
+    to scalar operations. The adaptive barrier drove mu to its floor while the iterate was far from an
+    optimum, and IPOPT then crept along the bounds (docs/optimal.md)."""
     return {"ipopt.tol": problem.tol, "ipopt.max_iter": problem.max_iter, "ipopt.print_level": 5 if verbose else 0,
-            "print_time": False, "ipopt.sb": "yes", "ipopt.mu_strategy": "adaptive", "ipopt.constr_viol_tol": 1e-8,
-            "ipopt.acceptable_tol": 1e-5, "ipopt.acceptable_constr_viol_tol": 1e-8, "expand": True}
+            "print_time": False, "ipopt.sb": "yes", "ipopt.mu_strategy": "monotone", "ipopt.constr_viol_tol": 1e-8,
+            "ipopt.acceptable_tol": 1e-5, "ipopt.acceptable_constr_viol_tol": 1e-8,
+            "ipopt.hessian_approximation": "exact", "expand": True}
 
 
 def call_ipopt(opti, options: dict):

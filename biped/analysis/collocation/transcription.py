@@ -35,6 +35,8 @@ from .problem import EFFORT_WEIGHT, PHASE_CODES, PHASES, Problem
 from .reading import phase_nodes
 from .solution import Solution
 
+INF = np.inf
+
 
 @dataclass(frozen=True)
 class Bounds:
@@ -44,6 +46,7 @@ class Bounds:
     tau_max, speed_max, power_max : (3,) N m (the limit itself: torques are scaled by it), rad/s and W
     (with the margin).  knee_range, hip_range : (min, max) rad, with the angle margin.  half_foot : m, the
     ZMP's room either side of the foot centre.  max_grf : m g, the limits' (``keep`` is applied at use).
+    landing_grf : m g, the landing's ceiling on R_y (:meth:`Margins.grf_ceiling`).
     """
 
     keep: float
@@ -56,14 +59,17 @@ class Bounds:
     hip_range: tuple
     half_foot: float
     max_grf: float
+    landing_grf: float
 
 
 def bounds(params: Parameters, problem: Problem) -> Bounds:
     """The :class:`Bounds` of ``problem`` for the robot ``params``; ValueError for a friction margin above
-    the checks' mu or a ``rest_offset`` the ZMP margin leaves no room for."""
+    the checks' mu, a landing ceiling above their max_grf or a ``rest_offset`` the ZMP margin leaves no
+    room for."""
     lim, margin = problem.limits, problem.margins
     keep = 1.0 - margin.fraction
     mu = margin.mu(lim)  # the design friction coefficient
+    landing_grf = margin.grf_ceiling(lim)
     weight = params.total_mass * params.g
     tau_max = np.array([getattr(lim, f"{j}_torque") for j in JOINTS])
     speed_max = keep * np.array([getattr(lim, f"{j}_speed") for j in JOINTS])
@@ -75,7 +81,8 @@ def bounds(params: Parameters, problem: Problem) -> Bounds:
         raise ValueError(f"rest_offset: {problem.rest_offset!r} m is not inside the foot's {half_foot:g} m "
                          "(half its length less the ZMP margin)")
     return Bounds(keep=keep, mu=mu, weight=weight, tau_max=tau_max, speed_max=speed_max, power_max=power_max,
-                  knee_range=knee_range, hip_range=hip_range, half_foot=half_foot, max_grf=lim.max_grf)
+                  knee_range=knee_range, hip_range=hip_range, half_foot=half_foot, max_grf=lim.max_grf,
+                  landing_grf=landing_grf)
 
 
 def dynamics_functions(params: Parameters, b: Bounds):
@@ -94,7 +101,9 @@ def dynamics_functions(params: Parameters, b: Bounds):
     b_ = ca.vertcat(*out[36:])
     Q = ca.vertcat(*generalised_force([ux[i] * tau_max[i] for i in range(3)],
                                       [fx[0] * weight, fx[1] * weight, fx[2] * weight]))
-    residual = ca.Function("residual", [sx, vx, ax, ux, fx], [M @ ax - b_ - Q])
+    leg = params.lengths[1] + params.lengths[2]  # m, the leg (shank and thigh)
+    unit = ca.DM([weight, weight, weight * leg, weight * leg, weight * leg, weight * leg])  # N and N m
+    residual = ca.Function("residual", [sx, vx, ax, ux, fx], [(M @ ax - b_ - Q) / unit])
     # inverse dynamics of a motion, as the checks compute it (Newton-Euler from the torso down, the
     # ground's force from the whole body's momentum): Q = M s_dd - b read back as torques and (R, M_z)
     qx = M @ ax - b_
@@ -118,8 +127,9 @@ def mesh(problem: Problem, p: int):
 class PhaseVariables:
     """One phase's quantities in the program. S, V, A (6, n + 1) and Am (6, n): s, s_d, s_dd at the
     nodes and midpoints (in support the foot's rows are constants); U (3, n + 1), Um (3, n): torques in
-    tau_max; F, Fm: (R_x, R_y, M_z) in m g (zeros in flight). Sj, Vj, Aj, Amj: the decision variables
-    of the coordinates ``free`` (all six in flight, the joint angles in support)."""
+    tau_max; F, Fm: (R_x, R_y, M_z) in m g (zeros in flight and at the takeoff: the foot unloads).
+    Sj, Vj, Aj, Amj: the decision variables of the coordinates ``free`` (all six in flight, the joint
+    angles in support); Fj: F's (its columns but the stance's last)."""
 
     S: object
     V: object
@@ -133,6 +143,7 @@ class PhaseVariables:
     Vj: object
     Aj: object
     Amj: object
+    Fj: object
     free: slice
 
 
@@ -152,47 +163,69 @@ class Transcription:
         self.travel = self.opti.variable()
         self.phases: list[PhaseVariables] = []
         self.effort = 0
+        self._rows, self._low, self._high = [], [], []
         for p in range(len(PHASES)):
             self._add_phase(p)
         if problem.objective == "travel":
             self.opti.minimize(-self.travel + EFFORT_WEIGHT * self.effort)
         else:
-            self.opti.subject_to(self.travel == problem.travel)
+            self.equal(self.travel, problem.travel)
             self.opti.minimize(self.effort)
+        # one constraint block, in the order the rows were stated (Opti's cost is per call, not per row)
+        self.opti.subject_to(self.opti.bounded(ca.DM(np.concatenate(self._low)), ca.vertcat(*self._rows),
+                                               ca.DM(np.concatenate(self._high))))
+
+    def within(self, low, expr, high) -> None:
+        """The constraint low <= expr <= high, element by element (low, high numbers or arrays of expr's
+        size, +-INF for a side left open; low == high an equality)."""
+        rows = self.ca.vec(expr)
+        size = rows.shape[0]
+        self._rows.append(rows)
+        self._low.append(np.broadcast_to(np.ravel(np.asarray(low, dtype=float)), (size,)))
+        self._high.append(np.broadcast_to(np.ravel(np.asarray(high, dtype=float)), (size,)))
+
+    def equal(self, expr, value=0.0) -> None:
+        """The constraint expr == value."""
+        self.within(value, expr, value)
 
     # -- the constraints at one point ---------------------------------------------------------------
     def limits_at(self, support, s, v, u, f):
         """The checks' limits (with the margins) at one point: torques u (in tau_max), ground force f
-        (in m g), speeds, powers, joint ranges, heights."""
-        opti, b = self.opti, self.bounds
+        (in m g; None where it is zero by construction, the takeoff), speeds and powers (each in its
+        limit), joint ranges, heights. In support the foot's points are constants on the ground and
+        R_y >= 0 follows from the friction cone: neither is stated (a constant or redundant constraint
+        active at the solution is degenerate, and IPOPT crawls on it)."""
+        b = self.bounds
         keep, tau_max, speed_max, power_max = b.keep, b.tau_max, b.speed_max, b.power_max
-        opti.subject_to(opti.bounded(-keep, u, keep))
+        self.within(-keep, u, keep)
         rate = joint_rates(v)
         for j in range(3):
-            opti.subject_to(opti.bounded(-speed_max[j], rate[j], speed_max[j]))
-            opti.subject_to(opti.bounded(-power_max[j], u[j] * tau_max[j] * rate[j], power_max[j]))
+            self.within(-1, rate[j] / speed_max[j], 1)  # (in its limit)
+            self.within(-1, u[j] * rate[j] * (tau_max[j] / power_max[j]), 1)
         knee, hip = flexion(s)
-        opti.subject_to(opti.bounded(b.knee_range[0], knee, b.knee_range[1]))
-        opti.subject_to(opti.bounded(b.hip_range[0], hip, b.hip_range[1]))
+        self.within(b.knee_range[0], knee, b.knee_range[1])
+        self.within(b.hip_range[0], hip, b.hip_range[1])
         for i, y in enumerate(point_heights(s, self.params, self.ca.sin)):
-            opti.subject_to(y >= (0.0 if i < 3 else self.problem.margins.length))  # the foot's points reach the ground
-        if support:
-            opti.subject_to(f[1] >= 0)
-            opti.subject_to(opti.bounded(-keep * b.mu * f[1], f[0], keep * b.mu * f[1]))
-            opti.subject_to(opti.bounded(-b.half_foot * f[1], f[2], b.half_foot * f[1]))
-            opti.subject_to(f[1] <= keep * b.max_grf)
+            if i >= 3 or not support:  # the foot's points reach the ground
+                self.within(0.0 if i < 3 else self.problem.margins.length, y, INF)
+        if support and f is not None:
+            for ratio, side in ((keep * b.mu, f[0]), (b.half_foot, f[2])):  # the friction cone, the ZMP in the foot
+                self.within(0, ratio * f[1] + side, INF)
+                self.within(0, ratio * f[1] - side, INF)
+            self.within(-INF, f[1], self.grf_ceiling)
 
-    def path(self, support, s, v, a, u, f):
-        """The dynamics and every path constraint at one collocation point (a node or a midpoint)."""
-        self.opti.subject_to(self.residual(s, v, a, u, f) == 0)
-        self.limits_at(support, s, v, u, f)
+    def path(self, support, s, v, a, u, f, loaded=True):
+        """The dynamics and every path constraint at one collocation point (a node or a midpoint);
+        ``loaded`` False: the ground force is zero there by construction (the takeoff), unbounded."""
+        self.equal(self.residual(s, v, a, u, f))
+        self.limits_at(support, s, v, u, f if loaded else None)
         # the foot: its accelerations zero where it is fixed (support), its angle's in flight (flat, eq. 3:
         # with phi0 = phi0' = 0 at takeoff and phi0'' = 0 at every node and midpoint, the quadratic
         # acceleration keeps phi0 = 0 throughout; the ankle torque is then what the foot's equation needs);
         # its positions and rates follow from the phase's first node by the collocation (set once only:
         # equalities at every node would be redundant, and IPOPT counts degrees of freedom)
         if not support:  # (in support the foot's coordinates are constants)
-            self.opti.subject_to(a[2] == 0)
+            self.equal(a[2])
 
     def check_point(self, support, s, v, a):
         """The limits at a point between the collocation points, on the inverse dynamics of the
@@ -202,7 +235,7 @@ class Transcription:
         u, f = self.inverse(s, v, a)
         self.limits_at(support, s, v, u, f)
         if not support:
-            self.opti.subject_to(self.opti.bounded(-self.problem.flight_force, f, self.problem.flight_force))
+            self.within(-self.problem.flight_force, f, self.problem.flight_force)
 
     # -- one phase --------------------------------------------------------------------------------------
     def _variables(self, name: str, n: int) -> PhaseVariables:
@@ -223,9 +256,11 @@ class Transcription:
             Sj, Vj, Aj, Amj = S, V, A, Am = (opti.variable(6, n + 1), opti.variable(6, n + 1),
                                               opti.variable(6, n + 1), opti.variable(6, n))
             free = slice(0, 6)
-        F = opti.variable(3, n + 1) if support else ca.DM.zeros(3, n + 1)
+        Fj = opti.variable(3, n if name == "stance" else n + 1) if support else None
+        F = ca.DM.zeros(3, n + 1) if not support else (ca.horzcat(Fj, ca.DM.zeros(3, 1)) if name == "stance" else Fj)
         Fm = opti.variable(3, n) if support else ca.DM.zeros(3, n)
-        return PhaseVariables(S=S, V=V, A=A, Am=Am, U=U, Um=Um, F=F, Fm=Fm, Sj=Sj, Vj=Vj, Aj=Aj, Amj=Amj, free=free)
+        return PhaseVariables(S=S, V=V, A=A, Am=Am, U=U, Um=Um, F=F, Fm=Fm, Sj=Sj, Vj=Vj, Aj=Aj, Amj=Amj, Fj=Fj,
+                              free=free)
 
     def _add_phase(self, p: int) -> None:
         """Phase ``p``: its variables, duration bounds, junction with the phase before (state and torques
@@ -233,24 +268,27 @@ class Transcription:
         name, n = PHASES[p], self.problem.nodes[p]
         support = name != "flight"
         x = self._variables(name, n)
+        b = self.bounds  # R_y's ceiling in this phase (the landing's may be planned lower)
+        self.grf_ceiling = b.landing_grf if name == "landing" else b.keep * b.max_grf
         lo, hi = self.problem.durations[p]
-        self.opti.subject_to(self.opti.bounded(lo, self.T[p], hi))
+        self.within(lo, self.T[p], hi)
         if self.phases:  # the junction: state and torques continuous
             before, free = self.phases[-1], x.free
             # (the landing's foot is the flight's end by the touchdown conditions)
-            self.opti.subject_to(x.S[free, 0] == before.S[free, -1])
-            self.opti.subject_to(x.V[free, 0] == before.V[free, -1])
-            self.opti.subject_to(x.U[:, 0] == before.U[:, -1])
+            self.equal(x.S[free, 0] - before.S[free, -1])
+            self.equal(x.V[free, 0] - before.V[free, -1])
+            self.equal(x.U[:, 0] - before.U[:, -1])
         self._intervals(p, name, x)
         for k in range(n + 1):
-            self.path(support, x.S[:, k], x.V[:, k], x.A[:, k], x.U[:, k], x.F[:, k])
+            self.path(support, x.S[:, k], x.V[:, k], x.A[:, k], x.U[:, k], x.F[:, k],
+                      loaded=not (name == "stance" and k == n))
         self._phase_ends(name, n, x)
         self.phases.append(x)
 
     def _intervals(self, p: int, name: str, x: PhaseVariables) -> None:
         """Each interval of phase ``p``: the collocation of its end, the path constraints at its midpoint,
         the linear torque, the check points between, and its share of the effort (Simpson's rule)."""
-        opti, problem, ca = self.opti, self.problem, self.ca
+        problem, ca = self.problem, self.ca
         support = name != "flight"
         S, V, A, Am, U, Um = x.S, x.V, x.A, x.Am, x.U, x.Um
         widths, _ = mesh(problem, p)
@@ -259,14 +297,13 @@ class Transcription:
             h = self.T[p] * float(widths[k])
             a0, am, a1 = A[:, k], Am[:, k], A[:, k + 1]
             rows = slice(3, 6) if support else slice(0, 6)  # in support the foot is a constant, not a variable
-            opti.subject_to(V[rows, k + 1] == V[rows, k] + h * velocity_weights(1.0, a0, am, a1)[rows])
-            opti.subject_to(S[rows, k + 1] == S[rows, k] + h * V[rows, k]
-                            + h ** 2 * position_weights(1.0, a0, am, a1)[rows])
+            self.equal(V[rows, k + 1] - V[rows, k] - h * velocity_weights(1.0, a0, am, a1)[rows])
+            self.equal(S[rows, k + 1] - S[rows, k] - h * V[rows, k] - h ** 2 * position_weights(1.0, a0, am, a1)[rows])
             s_mid = S[:, k] + h / 2 * V[:, k] + h ** 2 * position_weights(0.5, a0, am, a1)
             v_mid = V[:, k] + h * velocity_weights(0.5, a0, am, a1)
             self.path(support, s_mid, v_mid, am, Um[:, k], x.Fm[:, k])
             if problem.linear_torque:  # no node-midpoint chatter (docs/optimal.md)
-                opti.subject_to(Um[:, k] == (U[:, k] + U[:, k + 1]) / 2)
+                self.equal(Um[:, k] - (U[:, k] + U[:, k + 1]) / 2)
             extra = problem.support_points if support else problem.check_points
             if name == "stance" and k == n - 1:
                 extra = extra + problem.contact_points
@@ -280,38 +317,37 @@ class Transcription:
     def _phase_ends(self, name: str, n: int, x: PhaseVariables) -> None:
         """The conditions at a phase's ends: the stance from rest and unloading at takeoff, the touchdown
         flat and at rest at x_L, the foot's load in support, the landing to rest."""
-        opti, problem, half_foot = self.opti, self.problem, self.bounds.half_foot
+        problem, half_foot = self.problem, self.bounds.half_foot
         S, V, A, F, Fm = x.S, x.V, x.A, x.F, x.Fm
         if name == "stance":
-            opti.subject_to(V[3:, 0] == 0)  # from rest (the foot flat at the origin: constants)
+            self.equal(V[3:, 0])  # from rest (the foot flat at the origin: constants)
             cx = com_x(S[:, 0], self.params, self.ca.cos)
             stand = half_foot if problem.rest_offset is None else problem.rest_offset
-            opti.subject_to(opti.bounded(-stand, cx, stand))  # it stands there
+            self.within(-stand, cx, stand)  # it stands there
             if problem.rest_offset is not None:  # static: the force is the weight, no step when it starts
-                opti.subject_to(A[3:, 0] == 0)
-            opti.subject_to(1e3 * F[:, n] == 0)  # the foot unloads at takeoff (scaled: held to 1e-3 of the tolerance)
+                self.equal(A[3:, 0])
         if name == "flight":
             # the foot leaves and reaches the ground at rest: y0 ~ y0'' (t - t_c)^2 / 2 there, so y0'' >= 0
             # keeps it above the ground between the points
-            opti.subject_to(A[1, 0] >= 0)
-            opti.subject_to(A[1, n] >= 0)
-            opti.subject_to(1e3 * S[1, n] == 0)  # scaled: the checks allow 1e-9 m below the ground
-            opti.subject_to(S[2, n] == 0)  # (phi0'' = 0 keeps phi0 = 0 only to the tolerance)
-            opti.subject_to(V[2, n] == 0)  # touchdown: flat (phi0 = 0 throughout) on the ground, at rest
-            opti.subject_to(1e3 * V[:2, n] == 0)
-            opti.subject_to(S[0, n] == self.travel)
+            self.within(0, A[1, 0], INF)
+            self.within(0, A[1, n], INF)
+            self.equal(1e3 * S[1, n])  # scaled: the checks allow 1e-9 m below the ground
+            self.equal(S[2, n])  # (phi0'' = 0 keeps phi0 = 0 only to the tolerance)
+            self.equal(V[2, n])  # touchdown: flat (phi0 = 0 throughout) on the ground, at rest
+            self.equal(1e3 * V[:2, n])
+            self.equal(S[0, n] - self.travel)
         load = problem.margins.support
         if name != "flight" and load > 0:  # the foot loaded, but where it unloads and loads
             first, last = (0, n - 1) if name == "stance" else (1, n)
-            opti.subject_to(F[1, first:last + 1] >= load)
+            self.within(load, F[1, first:last + 1], INF)
             if last - 1 >= first:
-                opti.subject_to(Fm[1, first:last] >= load)
+                self.within(load, Fm[1, first:last], INF)
         if name == "landing":
-            opti.subject_to(V[3:, n] == 0)  # at rest, static (the foot is at rest throughout)
-            opti.subject_to(A[3:, n] == 0)
+            self.equal(V[3:, n])  # at rest, static (the foot is at rest throughout)
+            self.equal(A[3:, n])
             if problem.rest_offset is not None:  # standing at the end: the CoM near the foot centre
                 cx = com_x(S[:, n], self.params, self.ca.cos) - self.travel
-                opti.subject_to(opti.bounded(-problem.rest_offset, cx, problem.rest_offset))
+                self.within(-problem.rest_offset, cx, problem.rest_offset)
 
     # -- the initial point -------------------------------------------------------------------------------
     def start(self, guess: Guess) -> None:
@@ -332,7 +368,7 @@ class Transcription:
             opti.set_initial(x.U, np.clip(g["torque"] / b.tau_max, -1, 1).T)
             opti.set_initial(x.Um, np.clip(gm["torque"] / b.tau_max, -1, 1).T)
             if code != FLIGHT:
-                for var, values in ((x.F, g["force"]), (x.Fm, gm["force"])):
+                for var, values in ((x.Fj, g["force"][:x.Fj.shape[1]]), (x.Fm, gm["force"])):
                     f0 = values / b.weight
                     f0[:, 1] = np.maximum(f0[:, 1], 0.0)
                     opti.set_initial(var, f0.T)
@@ -351,7 +387,7 @@ class Transcription:
             opti.set_initial(x.U, (solution.torque[idx] / b.tau_max).T)
             opti.set_initial(x.Um, (solution.torque_mid[idx[:-1]] / b.tau_max).T)
             if PHASE_CODES[p] != FLIGHT:
-                opti.set_initial(x.F, (solution.force[idx] / b.weight).T)
+                opti.set_initial(x.Fj, (solution.force[idx][:x.Fj.shape[1]] / b.weight).T)
                 opti.set_initial(x.Fm, (solution.force_mid[idx[:-1]] / b.weight).T)
         opti.set_initial(self.travel, float(solution.travel))
 
