@@ -258,3 +258,40 @@ def test_the_vertical_profile_at_a_float_is_the_array_value_to_the_bit(rise):
         one_by_one = np.array([profile.derivative(float(x), order) for x in s])
         assert along.tobytes() == one_by_one.tobytes(), order
         assert all(type(profile.derivative(x, order)) is float for x in (float(s[3]), np.float64(s[3])))
+
+
+#: A general planar body (MODEL.md, "The general body"): the ankle 0.05 m behind the sole's centre and 0.06 m
+#: above it, every CoM off mid-link and off the link's axis.
+GENERAL_BODY = dict(l0=0.22, heel=0.06, toe=0.16, ankle_height=0.06, com0=0.6, perp0=-0.02, com1=0.55, perp1=0.01,
+                    com2=0.6, perp2=-0.01, com3=0.45, perp3=0.02)
+
+
+def sole_frame_zmp(r):
+    """The ZMP over the landing (m from the sole's centre, measured from the sole's ends of
+    biped.model.kinematics.sole_points, not from the engine's frames) and the sole's centre (N, 2), m."""
+    from biped.model import kinematics
+    from biped.model.zmp import zmp_x
+    ends = kinematics.sole_points(r.q, r.params)
+    centre = (ends["heel"] + ends["toe"]) / 2
+    q = np.array(r.q)
+    q[:, kinematics.X] -= centre[:, :1]
+    q[:, kinematics.Y] -= centre[:, 1:]
+    return zmp_x(q[r.landing], r.qdd[r.landing], r.params), centre
+
+
+def test_a_general_body_lands_with_the_zmp_at_its_soles_centre():
+    """The landing of a general body: the sole flat on the ground and still, the ZMP at the sole's centre
+    (eq. 14 about it, not about the ankle) and so inside the support polygon, H_cm = 0, at rest over the sole."""
+    from biped.model.kinematics import support_polygon
+    changes, plan = RUNS["config1_landing"]
+    r = simulate(Parameters.configuration("config1", **changes, **GENERAL_BODY), landing=plan)
+    zmp, centre = sole_frame_zmp(r)
+    land = r.landing
+    heel, toe = support_polygon(r.params)
+    assert np.max(np.abs(zmp)) <= 1e-9 and heel < zmp.min() <= zmp.max() < toe
+    assert np.max(np.abs(centre[land, 1])) <= 1e-12 and np.ptp(centre[land, 0]) <= 1e-12  # on the ground, still
+    assert np.max(np.abs(r.angular_momentum[land])) <= 1e-9 and r.max_constraint_residual <= 1e-9
+    record = jump_record(r)["landing"]
+    assert record["max_abs_zmp"] == pytest.approx(np.max(np.abs(zmp)), abs=1e-12)
+    assert record["ends_standing"] and abs(r.com[-1, 0] - centre[-1, 0]) <= 1e-4
+    assert record["foot_half_length"] == pytest.approx(0.11, abs=1e-15)

@@ -98,3 +98,22 @@ def test_a_zmp_outside_the_foot_is_refused():
                        settle_time=0.5)
     with pytest.raises(UnreachableMotionError, match="ZMP leaves the foot"):
         run(plan=plan)
+
+
+def test_a_general_body_lands_with_the_zmp_in_its_own_support_polygon():
+    """The torso-pitch landing of a general body (the ankle off the sole's centre and above it): the ZMP, an
+    output, measured from the sole's ends, inside the sole, and the CoM at rest over the sole's centre."""
+    from test_landing import GENERAL_BODY, sole_frame_zmp
+
+    from biped.model.kinematics import support_polygon
+    plan = LandingPlan(touchdown_height=0.55, drop=0.25, torso="hold", touchdown_offset=0.0, settle_time=0.8)
+    r = simulate(Parameters.configuration(1, kappa_x=1.5, kappa_y=0.5, **GENERAL_BODY), landing=plan)
+    zmp, centre = sole_frame_zmp(r)
+    heel, toe = support_polygon(r.params)
+    assert heel < zmp.min() and zmp.max() < toe and np.max(np.abs(zmp)) > 0.01  # the ZMP moves, within the sole
+    rec = landing_record(r)
+    assert rec["max_abs_zmp"] == pytest.approx(np.max(np.abs(zmp)), abs=1e-12)
+    assert rec["ends_standing"] and abs(r.com[-1, 0] - centre[-1, 0]) < 1e-12
+    k = r.touchdown_index
+    assert r.com[k, 0] - centre[k, 0] == pytest.approx(plan.touchdown_offset, abs=1e-9)
+    assert r.com[k, 1] - centre[k, 1] == pytest.approx(plan.touchdown_height, abs=1e-8)

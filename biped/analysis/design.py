@@ -63,6 +63,7 @@ from ..engine.landing import LandingPlan, VerticalProfile, capture_gap
 from ..engine.torso_landing import horizontal_path
 from ..errors import JumpError
 from ..model.gap import touchdown_time
+from ..model.kinematics import sole_length
 from ..model.parameters import Parameters
 from ..model.zmp import point_mass_zmp
 from .batch import simulate_batch
@@ -236,7 +237,7 @@ def screen(candidates: list[Candidate], base: Parameters, limits: CheckLimits, d
         s = np.linspace(0.0, profile.T1, 200)
         if plan.torso is not None:  # the torso-pitch landing: the offset of least point-mass ZMP, in the foot
             X, row["zmp"] = best_offset(profile, vx, plan.settle_time)
-            if not row["zmp"] <= SCREEN_ZMP * base.l0 / 2:
+            if not row["zmp"] <= SCREEN_ZMP * sole_length(base) / 2:
                 continue
             values = dict(zip(VARIABLES, c.values), touchdown_offset=X)
             candidates[k] = Candidate(tuple(values[name] for name in VARIABLES), c.profile, c.family)

@@ -5,7 +5,8 @@ ankle (configuration 1: 0.236 m) and moving at (1.53, -3.88) m/s. Nothing that k
 stop that: the force that stops the CoM without pitching the body would meet the ground 0.54 m ahead of
 the ankle (:func:`biped.engine.landing_profile.force_line_point`), the foot reaches 0.1 m. This module
 plans a landing with the paper's own method instead, in coordinates relative to the landing foot (x, y =
-CoM minus foot centre, m):
+CoM minus foot centre, m: the sole's centre on the ground, where eq. (14) puts the ZMP; the ankle is at
+:func:`biped.model.kinematics.stance_ankle` from it, the foot centre itself in the paper's body):
 
 - the flight chooses where and when the foot lands (:func:`landing_gap`, the landing-aware gap
   polynomials of :func:`biped.model.gap.landing_aware`): at rest, flat, with the CoM ``touchdown_height`` over
@@ -35,7 +36,8 @@ not grow once the CoM height is constant is found in closed form from two fundam
 **Rest is approached, not reached.** x'' = w(t)^2 x is linear and homogeneous, so no finite time brings
 x and xdot to zero together unless they were zero already. Once the CoM height is constant, x decays as
 exp(-w s), w = sqrt(g / y); the phase ends when |x| has fallen below ``rest_tolerance``, and the robot
-then stands with its CoM that close over the foot centre (the foot reaches l0/2 = 0.1 m either side).
+then stands with its CoM that close over the foot centre (the foot reaches l0/2 = 0.1 m either side in the
+paper's body; a general body's sole :func:`biped.model.kinematics.support_polygon`).
 
 **The vertical profile** (:class:`biped.engine.landing_profile.VerticalProfile`: down to rest by ``drop``,
 optionally up by ``rise``) and the capture gap are in :mod:`biped.engine.landing_profile`. At landing the
@@ -56,7 +58,8 @@ import numpy as np
 from ..errors import SingularSystemError, UnreachableMotionError
 from ..model.gap import GapPolynomials, aimed_landing_gap
 from ..model.generated import batched, scalar
-from ..model.kinematics import ANGLES, RATES, X, body_coordinates, body_velocities, centre_of_mass
+from ..model.kinematics import (ANGLES, RATES, X, ankle_position, body_coordinates, body_velocities, centre_of_mass,
+                                foot_offset, sole_length, stance_ankle, support_polygon)
 from ..model.parameters import Parameters
 from .landing_profile import (
     VerticalProfile,
@@ -146,24 +149,27 @@ def landing_gap(q, qd, params: Parameters, plan: LandingPlan) -> GapPolynomials:
     """The flight's gap polynomials with the landing-aware touchdown of ``plan`` (:func:`biped.model.gap.landing_aware`).
 
     From the takeoff state q, qd (12,): the foot touches down when the ballistic CoM (eqs. 15-16) is
-    ``plan.touchdown_height`` over the ground, with velocity (vx0, -sqrt(vy0^2 + 2 g (d_y0 - Y))), so the
-    touchdown gap is (X, Y) with X the capture gap (:func:`capture_gap`) or the aimed one
-    (:func:`biped.model.gap.aimed_landing_gap`).
+    ``plan.touchdown_height`` (Y) over the ground, with velocity (vx0, -sqrt(vy0^2 + 2 g (d_y0 - Y + a_y))),
+    d_y0 the CoM over the ankle at takeoff, so that the CoM is (X, Y) from the sole's centre, X the capture
+    gap (:func:`capture_gap`) or the aimed one (:func:`biped.model.gap.aimed_landing_gap`): the gap (the
+    CoM from the ankle) at touchdown is (X - a_x, Y - a_y), (a_x, a_y) the ankle in stance
+    (:func:`biped.model.kinematics.stance_ankle`; (0, 0) in the paper's body).
     """
     from .flight import (
         takeoff_gap,  # the flight's own conditions, with the touchdown's changed
     )
 
     com, v = centre_of_mass(q, params)[0], centre_of_mass(qd, params)[0]
-    d0y, vx, Y = float(com[1] - q[1]), float(v[0]), plan.touchdown_height
-    vy = -math.sqrt(float(v[1]) ** 2 + 2.0 * params.g * (d0y - Y))
+    ax, ay = stance_ankle(params)  # the plan's offsets are from the sole's centre, the gap's from the ankle
+    d0y, vx, Y = float(com[1] - ankle_position(q, params)[0, 1]), float(v[0]), plan.touchdown_height
+    vy = -math.sqrt(float(v[1]) ** 2 + 2.0 * params.g * (d0y - (Y - ay)))
     if plan.torso is not None:  # the torso-pitch landing: the touchdown offset is the plan's
         x = float(plan.touchdown_offset)
     elif plan.aim == "velocity":
         x = float(aimed_landing_gap(Y, vx, vy))
     else:
         x = capture_gap(Y, vx, vy, params.g, plan, params.dt)
-    return takeoff_gap(q, qd, params, landing=(x, Y))
+    return takeoff_gap(q, qd, params, landing=(x - ax, Y - ay))
 
 
 def solve_profile(x0: float, vx0: float, y0: float, v0: float, params: Parameters, plan: LandingPlan,
@@ -201,7 +207,7 @@ def solve_profile(x0: float, vx0: float, y0: float, v0: float, params: Parameter
         f"landing phase: no CoM drop in (0, {hi:.3g}) m brings the robot to rest with the ZMP at the foot centre: "
         f"it touches down with the CoM {x0:+.4f} m from the ankle moving at ({vx0:.4g}, {v0:.4g}) m/s (a force "
         f"stopping it along its path would meet the ground {point:+.3f} m from the ankle; the foot reaches "
-        f"{params.l0 / 2:g} m); only a touchdown planned for it can (biped.engine.landing.landing_gap, aim 'capture')",
+        f"{sole_length(params) / 2:g} m); only a touchdown planned for it can (biped.engine.landing.landing_gap, aim 'capture')",
         "landing", t_touchdown)
 
 
@@ -210,7 +216,7 @@ class LandingMotion:
     """The landing phase: its samples (absolute times and coordinates) and how it was planned.
 
     ``motion`` : :class:`biped.engine.stance.PhaseMotion`; ``profile`` : :class:`VerticalProfile`;
-    ``foot_x`` : where the foot landed, m; ``plan`` : :class:`LandingPlan`.
+    ``foot_x`` : where the foot landed (its CoM's x), m; ``plan`` : :class:`LandingPlan`.
     """
 
     motion: PhaseMotion
@@ -223,20 +229,22 @@ class LandingMotion:
 def simulate_landing(params: Parameters, flight: PhaseMotion, plan: LandingPlan = LandingPlan()) -> LandingMotion:
     """The landing from the last flight sample (touchdown): eqs. (1)-(14) with the landing profile, RK4.
 
-    The foot is taken flat and at rest at (x0(Tf), 0) (the flight delivers it so to ~1e-10 m, m/s);
-    the joint angles and rates are the flight's. The body formulation (12 coordinates, 12 x 12 systems
-    of eq. 12-14) is integrated relative to the foot and shifted back.
+    The foot is taken flat and at rest with its CoM at x0(Tf) and the sole on the ground (the flight
+    delivers it so to ~1e-10 m, m/s); the joint angles and rates are the flight's. The body formulation
+    (12 coordinates, 12 x 12 systems of eq. 12-14) is integrated relative to the sole's centre (the
+    ankle at :func:`biped.model.kinematics.stance_ankle`, the ZMP of eq. 14 at the origin) and shifted back.
     """
     qT, qdT, tT = flight.q[-1], flight.qd[-1], float(flight.t[-1])
-    foot_x = float(qT[0])
+    foot_x, ankle = float(qT[0]), stance_ankle(params)
+    shift = foot_x - (ankle[0] + foot_offset(params)[0])  # the sole's centre (the foot's CoM in the paper's body)
     if plan.torso is not None:
         motion, paths = simulate_torso_landing(params, flight, plan)
         q = motion.q.copy()
-        q[:, X] += foot_x
+        q[:, X] += shift
         return LandingMotion(motion=PhaseMotion(motion.t, q, motion.qd, motion.qdd), profile=paths.vertical,
                              foot_x=foot_x, plan=plan, paths=paths)
     theta, theta_d = qT[ANGLES], qdT[ANGLES]
-    q0 = body_coordinates(theta, np.zeros(2), params)[0]
+    q0 = body_coordinates(theta, ankle, params)[0]
     qd0 = body_velocities(theta, theta_d, np.zeros(2), params)[0]
     com, v = centre_of_mass(q0, params)[0], centre_of_mass(qd0, params)[0]
     profile = solve_profile(float(com[0]), float(v[0]), float(com[1]), float(v[1]), params, plan, tT)
@@ -268,7 +276,7 @@ def simulate_landing(params: Parameters, flight: PhaseMotion, plan: LandingPlan 
         th, w = x[ANGLES], x[ANGLES + RATES]
         row = np.array(scalar.flight_reduced(th.tolist(), 0.0, 0.0, c)[6:9])  # eq. (21)'s row: H_cm = row . w
         w = w - row * (row @ w) / (row @ row)
-        return np.concatenate([body_coordinates(th, np.zeros(2), params)[0],
+        return np.concatenate([body_coordinates(th, ankle, params)[0],
                                body_velocities(th, w, np.zeros(2), params)[0]])
 
     states = integrate_phase(rates, times, np.concatenate([q0, qd0]), "landing", project, t_offset=tT)
@@ -276,7 +284,7 @@ def simulate_landing(params: Parameters, flight: PhaseMotion, plan: LandingPlan 
     qdd, condition = solve_dense(batched.stance_body(q.T, qd.T, profile.acceleration(times), c), 12)
     check_conditions(condition, tT + times, "landing", "body")
     q = q.copy()
-    q[:, X] += foot_x
+    q[:, X] += shift
     return LandingMotion(motion=PhaseMotion(tT + times, q, qd, qdd), profile=profile, foot_x=foot_x, plan=plan)
 
 
@@ -289,31 +297,34 @@ REST_RATE = 1e-3
 def landing_record(trajectory) -> dict:
     """The landing outcomes of a jump for ``results.json`` (``"landing"``): plain numbers.
 
-    Always: the touchdown state relative to the ankle (``touchdown_com_offset`` m,
-    ``touchdown_com_velocity`` m/s) and ``force_line_point`` (m from the ankle, :func:`force_line_point`)
-    beside ``foot_half_length``: a force that stops the CoM without pitching must meet the ground
-    within the foot. Without a landing phase (the paper's jump) ``"phase"`` is False. With one: the plan,
+    Always: the touchdown state relative to the sole's centre (the ankle in the paper's body;
+    ``touchdown_com_offset`` m, ``touchdown_com_velocity`` m/s) and ``force_line_point`` (m from it,
+    :func:`force_line_point`) beside ``foot_half_length`` (half the sole): a force that stops the CoM
+    without pitching must meet the ground within the foot. Without a landing phase (the paper's jump) ``"phase"`` is False. With one: the plan,
     the solved profile, the landing's ``duration`` (s), ``peak_vertical_grf`` (N and in weights),
-    ``required_friction``, ``max_abs_zmp`` (m), ``max_abs_angular_momentum`` (kg m^2/s) over the landing,
+    ``required_friction``, ``max_abs_zmp`` (m from the sole's centre), ``max_abs_angular_momentum`` (kg m^2/s) over the landing,
     the final CoM offset (m) and speeds, ``at_rest``, ``only_foot_touches`` and ``ends_standing``.
     """
     from ..model.kinematics import joint_points
 
     r, p = trajectory, trajectory.params
     k = r.touchdown_index
-    offset = (r.com[k] - r.foot[k]).tolist()
+    ankle, (fx, fy) = stance_ankle(p), foot_offset(p)
+    centre = r.foot - (ankle[0] + fx, ankle[1] + fy)  # the sole's centre (the paper's body: the foot's CoM)
+    offset = (r.com[k] - centre[k]).tolist()
     velocity = r.com_velocity[k].tolist()
+    heel, toe = support_polygon(p)
     record = {"phase": bool(np.any(r.landing)), "touchdown_com_offset": offset, "touchdown_com_velocity": velocity,
               "force_line_point": force_line_point(offset[0], offset[1], velocity[0], velocity[1]),
-              "foot_half_length": p.l0 / 2}
-    record["stoppable_at_touchdown"] = abs(record["force_line_point"]) <= p.l0 / 2
+              "foot_half_length": sole_length(p) / 2}
+    record["stoppable_at_touchdown"] = heel <= record["force_line_point"] <= toe
     if not record["phase"]:
         return record
     info, land = r.landing_info, r.landing
     weight = p.total_mass * p.g
     force = r.grf[land]
-    zmp_land = r.zmp[r.landing[r.zmp_mask]]
-    final_offset = float(r.com[-1, 0] - r.foot[-1, 0])
+    zmp_land = r.zmp[r.landing[r.zmp_mask]] + (ankle[0] + fx)  # Trajectory.zmp is from the foot's CoM
+    final_offset = float(r.com[-1, 0] - centre[-1, 0])
     rates = float(np.max(np.abs(r.qd[-1])))
     points = joint_points(r.q[land], p)  # knee, hip, head must stay above the ground; the foot is on it
     lowest_other = float(min(np.min(points[n][:, 1]) for n in ("knee", "hip", "head")))

@@ -5,7 +5,8 @@ The landing of :mod:`biped.engine.landing` keeps eqs. (13)-(14) (ZMP at the foot
 with the CoM's path prescribed nothing is left to hold the torso up: as the legs fold, the torso pitches
 forward onto the thigh (hip flexion past 2.5 rad on the 1 m jumps, docs/safe-jump.md). This landing uses
 the paper's kinematic method with three other prescribed quantities. In coordinates relative to the
-fixed, flat foot (x, y = CoM minus foot centre, m; the foot centre is the ankle), s = time since
+fixed, flat foot (x, y = CoM minus foot centre, m: the sole's centre on the ground, the ankle at
+:func:`biped.model.kinematics.stance_ankle` from it; in the paper's body the ankle itself), s = time since
 touchdown:
 
 - (a) the CoM's height y(s): the landing's :class:`biped.engine.landing_profile.VerticalProfile` (from the
@@ -27,7 +28,8 @@ by RK4 (:mod:`biped.engine.rk4`) and after each step projected back onto the pre
 phi1, phi2 with phi3 = phi3(s)). The accelerations come from the same rows differentiated once
 (``flight_reduced_acceleration``) with (xddot, yddot, phi3ddot). The ZMP (eq. 14's moment over R_y) and
 H_cm are then **outputs**, not imposed: the landing is valid only where R_y >= 0 and the ZMP stays within
-the foot, |x_zmp| <= l0 / 2 (:func:`check_support`, besides :mod:`biped.analysis.checks`). No capture
+the foot, within :func:`biped.model.kinematics.support_polygon` (|x_zmp| <= l0 / 2 in the paper's body;
+:func:`check_support`, besides :mod:`biped.analysis.checks`). No capture
 root-finding: x(s) is prescribed and comes to rest by construction; the touchdown offset is a plan
 parameter (``touchdown_offset``) that the flight delivers (:func:`biped.engine.landing.landing_gap`).
 
@@ -47,7 +49,7 @@ import numpy as np
 from ..errors import SingularSystemError, UnreachableMotionError
 from ..model.generated import batched, scalar
 from ..model.kinematics import (ANGLES, body_accelerations, body_coordinates, body_velocities, centre_of_mass,
-                                com_offset)
+                                com_offset, stance_ankle, support_polygon)
 from ..model.parameters import Parameters
 from ..model.zmp import ground_reaction_force, zmp_x
 from .landing_profile import VerticalProfile, corner_times
@@ -163,16 +165,19 @@ def jacobian(theta, params: Parameters) -> np.ndarray:
 
 
 def project(theta, target, params: Parameters, s: float, t_offset: float = 0.0) -> np.ndarray:
-    """theta with phi3 = target[2] and the CoM offset at target[:2] (m): Newton on (phi1, phi2)."""
+    """theta with phi3 = target[2] and the CoM offset from the sole's centre at target[:2] (m): Newton on
+    (phi1, phi2)."""
     th = np.array(theta, dtype=float)
     th[2] = target[2]
+    ankle = stance_ankle(params)
+    aim = np.array([target[0] - ankle[0], target[1] - ankle[1]])  # the CoM from the ankle
     for _ in range(20):
-        miss = com_offset(th, params)[0] - target[:2]
+        miss = com_offset(th, params)[0] - aim
         if np.max(np.abs(miss)) <= PROJECTION_TOLERANCE:
             return th
         J = jacobian(th, params)[:2, :2]
         th[:2] -= np.linalg.solve(J, miss)
-    if np.max(np.abs(com_offset(th, params)[0] - target[:2])) <= 1e-10:
+    if np.max(np.abs(com_offset(th, params)[0] - aim)) <= 1e-10:
         return th
     raise UnreachableMotionError(f"landing phase: the legs cannot put the CoM at ({target[0]:.4g}, {target[1]:.4g}) m "
                                  f"from the foot with the torso at {target[2]:.4g} rad (no posture near the last)",
@@ -181,7 +186,7 @@ def project(theta, target, params: Parameters, s: float, t_offset: float = 0.0) 
 
 def simulate_torso_landing(params: Parameters, flight: PhaseMotion, plan) -> tuple:
     """The torso-pitch landing from the last flight sample (touchdown); returns (PhaseMotion relative to
-    the foot, :class:`TorsoPaths`). ``plan``: the :class:`biped.engine.landing.LandingPlan` (with
+    the sole's centre, :class:`TorsoPaths`). ``plan``: the :class:`biped.engine.landing.LandingPlan` (with
     ``torso``). Samples at ``params.dt`` between the paths' corners (:func:`landing_times`).
 
     Raises :class:`UnreachableMotionError` if the legs cannot follow the paths, R_y < 0 or the ZMP
@@ -189,7 +194,8 @@ def simulate_torso_landing(params: Parameters, flight: PhaseMotion, plan) -> tup
     """
     qT, qdT, tT = flight.q[-1], flight.qd[-1], float(flight.t[-1])
     theta, theta_d = qT[ANGLES].astype(float), qdT[ANGLES].astype(float)
-    q0 = body_coordinates(theta, np.zeros(2), params)[0]
+    ankle = stance_ankle(params)
+    q0 = body_coordinates(theta, ankle, params)[0]
     qd0 = body_velocities(theta, theta_d, np.zeros(2), params)[0]
     x0, y0 = map(float, centre_of_mass(q0, params)[0])
     vx0, vy0 = map(float, centre_of_mass(qd0, params)[0])
@@ -231,7 +237,7 @@ def simulate_torso_landing(params: Parameters, flight: PhaseMotion, plan) -> tup
     A2[:, 2], b2[:, 2] = (0.0, 0.0, 1.0), targets_dd[2]
     thdd = np.linalg.solve(A2, b2[:, :, None])[:, :, 0]
     thd[0] = theta_d  # the touchdown sample stays the flight's (equal to the paths' rates to rounding)
-    q = body_coordinates(th, np.zeros(2), params)
+    q = body_coordinates(th, ankle, params)
     qd = body_velocities(th, thd, np.zeros(2), params)
     qdd = body_accelerations(th, thd, thdd, np.zeros(2), params)
     check_support(q, qdd, params, tT + times)
@@ -246,7 +252,9 @@ def landing_times(paths: TorsoPaths, dt: float) -> np.ndarray:
 
 
 def check_support(q, qdd, params: Parameters, times) -> None:
-    """Raise :class:`UnreachableMotionError` where R_y < 0 or the ZMP leaves the foot (|x_zmp| > l0/2).
+    """Raise :class:`UnreachableMotionError` where R_y < 0 or the ZMP leaves the foot (outside
+    :func:`biped.model.kinematics.support_polygon`, |x_zmp| > l0/2 in the paper's body), q (N, 12) relative to
+    the sole's centre.
 
     R_y is allowed 1e-9 m g of rounding below zero; the ZMP is judged where R_y > 1e-6 m g (where it is
     defined, as :attr:`biped.engine.trajectory.Trajectory.loaded`).
@@ -261,8 +269,9 @@ def check_support(q, qdd, params: Parameters, times) -> None:
     loaded = force[:, 1] > 1e-6 * weight
     zmp = np.zeros(len(q))
     zmp[loaded] = zmp_x(q[loaded], qdd[loaded], params)
-    out = np.abs(zmp) > params.l0 / 2
+    heel, toe = support_polygon(params)
+    out = (zmp < heel) | (zmp > toe)
     if np.any(out):
         k = int(np.argmax(out))
         raise UnreachableMotionError(f"landing phase: the ZMP leaves the foot ({zmp[k]:+.4f} m from its centre; "
-                                     f"the foot reaches {params.l0 / 2:g} m)", "landing", float(times[k]))
+                                     f"the foot reaches {toe:g} m)", "landing", float(times[k]))
