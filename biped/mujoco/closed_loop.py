@@ -59,8 +59,9 @@ loop. The robot's fall or standing is judged from MuJoCo's state by :func:`biped
   its slow final approach is pressed down the last millimetres by the plan's flight (starting the plan's
   landing at the early touchdown instead leaves the CoM behind the foot; docs/optimal.md).
 
-**Options for the landing against the measured floor** (:class:`ClosedLoopOptions`, off by default, without
-a plan; :mod:`biped.mujoco.soft_landing`): the landing started at the measured touchdown
+**Options for the landing against the measured floor** (:class:`ClosedLoopOptions`, off by default;
+:mod:`biped.mujoco.soft_landing`; ``contact_stiffness`` and ``force_limit`` act with a plan too, the others
+without one only): the landing started at the measured touchdown
 (``touchdown_from_contact``), the joints softened at contact (``contact_stiffness``), the measured floor
 force above a limit yielding the CoM's reference (``force_limit``, an admittance), the landing re-planned
 from the measured touchdown state (``replan_landing``), a foot that touches early kept on the floor
