@@ -117,3 +117,27 @@ def test_a_general_body_lands_with_the_zmp_in_its_own_support_polygon():
     k = r.touchdown_index
     assert r.com[k, 0] - centre[k, 0] == pytest.approx(plan.touchdown_offset, abs=1e-9)
     assert r.com[k, 1] - centre[k, 1] == pytest.approx(plan.touchdown_height, abs=1e-8)
+
+
+def test_the_h1_lands_with_the_zmp_in_its_own_sole():
+    """The lumped H1 (biped.robots, its exact general body): a takeoff the designer screens for it and a
+    torso-pitch landing; the ZMP, measured from the sole's ends, stays within its sole of 0.035 m behind and
+    0.14 m ahead of the ankle, and the robot ends standing with its CoM over the sole's centre."""
+    from test_landing import sole_frame_zmp
+
+    from biped.model.kinematics import support_polygon
+    from biped.robots import h1
+    from biped.robots.lump import lump
+    params = lump(h1.MJCF, h1.MAPPING).parameters(phi1=0.665697, phi2=2.403783, phi3=0.765540, Ts=0.092984,
+                                                  profile="zero-force", kappa_y=0.619188, kappa_x=1.080684)
+    plan = LandingPlan(touchdown_height=0.718018, drop=0.263975, rise=0.201425, torso=1.513842,
+                       touchdown_offset=-0.062058, settle_time=0.679595, torso_time=0.950058)
+    r = simulate(params, landing=plan)
+    zmp, centre = sole_frame_zmp(r)
+    heel, toe = support_polygon(r.params)
+    assert heel < zmp.min() and zmp.max() < toe and np.max(np.abs(zmp)) > 0.01
+    assert landing_record(r)["ends_standing"] and abs(r.com[-1, 0] - centre[-1, 0]) < 1e-12
+    assert np.max(np.abs(centre[r.landing, 1])) <= 1e-12  # the sole on the ground, the ankle 0.07 m above it
+    ankle = r.ankle[r.landing]
+    assert np.max(np.abs(ankle[:, 1] - 0.07)) <= 1e-12
+    assert np.max(np.abs(centre[r.landing, 0] - ankle[:, 0] - 0.0525)) <= 1e-12  # (toe - heel) / 2 ahead of it
