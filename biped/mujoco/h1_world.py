@@ -12,13 +12,10 @@ default 0.002 s and its Euler integrator, which is kept). It reads, from MuJoCo'
 - the floor's contacts by body name (:meth:`H1World.contacts`): which foot touches, the total force, and
   every other body touching the floor.
 
-:func:`run` steps it under a controller of :mod:`biped.mujoco.sim`'s protocol (``__call__(time,
-observation) -> Command``, ``resting``, ``forward_at_new_step``) with a command of one torque per actuator.
-It is the piece that moves into :func:`biped.mujoco.sim.run`: that loop writes three torques into
-``d.ctrl[:3]``, records ``d.actuator_force[:3] + d.actuator_force[3:]`` (a broadcast error with the H1's 19
-actuators) and reads the state and contacts through the planar model's functions (``mjcf.body_state``,
-``sim.body_rates``, ``contacts.read``), whose angles are the planar qpos's hinges. The change that lets
-``sim.run`` take this world is in docs/h1-replay.md.
+:func:`run` steps it through the one loop, :func:`biped.mujoco.sim.run`, under a controller of that loop's
+protocol (``__call__(time, observation) -> Command``, ``resting``, ``forward_at_new_step``) with a command of
+one torque per actuator: the world gives the loop its state, contacts, actuation, record and result
+(the methods :class:`biped.mujoco.sim.Planar` has for the planar robot).
 
 This layer may not import :mod:`biped.robots` (tests/test_layers.py): the world takes the robot's
 ``Mapping`` and ``LumpedBody`` from its caller (``H1World(h1.MJCF, h1.MAPPING, lump(h1.MJCF, h1.MAPPING))``).
@@ -34,7 +31,8 @@ import mujoco
 import numpy as np
 
 from ..model.kinematics import PHI
-from .sim import DIVERGED_RATE, Command, DelayLine, Observation
+from . import sim
+from .sim import Command, Perturbation
 
 #: The step, s: a runtime option (``model.opt.timestep``); the model file's own is MuJoCo's default 0.002.
 TIMESTEP = 1e-3
@@ -158,18 +156,46 @@ class H1World:
         return np.array([*q[:3], np.arctan2(r[2, 1], r[2, 2]), np.arcsin(np.clip(-r[2, 0], -1, 1)),
                          np.arctan2(r[1, 0], r[0, 0])])
 
-    # -- what sim.run would call on a robot (docs/h1-replay.md) -------------------------------------------
+    # -- what sim.run asks of a world (biped.mujoco.sim.Planar has the same) ----------------------------
+    #: The logged keys, and the key of the applied torques (the observation's last torques).
+    LOGGED = ("t", "qpos", "qvel", "q", "qd", "request", "ctrl", "grf", "feet", "foot_force", "others", "torso")
+    TORQUE = "ctrl"
+
     def state(self, d: mujoco.MjData):
         """(q, qd) of :meth:`planar_state`."""
         return self.planar_state(d)
 
-    def actuate(self, d: mujoco.MjData, torque) -> None:
-        """The actuators' controls: ``torque`` (nu,) N m clipped to their ``ctrlrange``."""
+    def actuate(self, d: mujoco.MjData, command: Command, torque, forward_at_new_step: bool = False) -> None:
+        """The actuators' controls: ``torque`` (nu,) N m clipped to their ``ctrlrange``; then the forward
+        dynamics. The H1 has no position servos: a command that switches them on is refused."""
+        if command.servo is not None or command.servo_target is not None:
+            raise ValueError("H1World: the Menagerie H1 has motors only; a command cannot switch servos on")
         d.ctrl[:] = np.clip(torque, self.ctrlrange[:, 0], self.ctrlrange[:, 1])
+        mujoco.mj_forward(self.model, d)
+
+    def saturate(self, d: mujoco.MjData, bound) -> None:
+        """Every actuator's control within +-``bound`` (nu,) N m besides its ``ctrlrange``."""
+        d.ctrl[:] = np.clip(d.ctrl, -bound, bound)
+        mujoco.mj_forward(self.model, d)
 
     def joint_torque(self, d: mujoco.MjData) -> np.ndarray:
         """The actuators' forces (nu,), N m, of the current ``mj_forward``."""
         return d.actuator_force.copy()
+
+    def record(self, t: float, q, qd, d: mujoco.MjData, after, command: Command) -> tuple:
+        """One sample's values of :attr:`LOGGED`, copied (``request``: the command's torques before the
+        delay line and the clip)."""
+        values = (t, d.qpos, d.qvel, q, qd, np.asarray(command.torque, dtype=float), d.ctrl, after.grf, after.feet,
+                  after.foot_force)
+        return tuple(np.copy(v) for v in values) + (after.others, np.copy(command.torso))
+
+    def result(self, log: dict, plan_end, links, diverged) -> "Replay3D":
+        """The run's :class:`Replay3D` (``links``, the other bodies that touched, are in its ``others``)."""
+        a = {key: np.array(v) for key, v in log.items() if key != "others"}
+        return Replay3D(t=a["t"], qpos=a["qpos"], qvel=a["qvel"], q=a["q"], qd=a["qd"], request=a["request"],
+                        ctrl=a["ctrl"], grf=a["grf"], feet=a["feet"].astype(bool), foot_force=a["foot_force"],
+                        others=tuple(log["others"]), planned_torso=a["torso"],
+                        plan_end=plan_end if plan_end is not None else len(log["t"]), diverged_at=diverged)
 
     # -- contacts -------------------------------------------------------------------------------------
     def contacts(self, d: mujoco.MjData) -> Contacts3D:
@@ -270,49 +296,10 @@ class Replay3D:
     diverged_at: float | None
 
 
-_LOGGED = ("t", "qpos", "qvel", "q", "qd", "request", "ctrl", "grf", "feet", "foot_force", "others", "torso")
-
-
 def run(world: H1World, d: mujoco.MjData, controller, *, start: float = 0.0, delay: float = 0.0,
         until: float | None = None) -> Replay3D:
-    """Step ``world`` from ``d`` under ``controller`` (module docstring) until its ``last`` command, a
-    blow-up (a rate beyond :data:`biped.mujoco.sim.DIVERGED_RATE`) or the clock passing ``until``, s.
-
-    The same sample as :func:`biped.mujoco.sim.run`'s: forward dynamics, the observation (planar q, qd, the
-    contacts), the command, the torques through a delay line of ``delay`` s and clipped to the actuators'
-    ``ctrlrange``, the forward dynamics again, the record, then one ``mj_step`` (the model's integrator) of
-    the command's ``step``. The piece that moves into ``sim.run`` (docs/h1-replay.md).
-    """
-    model = world.model
-    actuators = DelayLine(delay, controller.resting)
-    log = {key: [] for key in _LOGGED}
-    diverged, plan_end, t = None, None, start
-    while True:
-        mujoco.mj_forward(model, d)
-        if not (np.all(np.isfinite(d.qvel)) and np.max(np.abs(d.qvel)) < DIVERGED_RATE):
-            diverged = float(t)
-            break
-        q, qd = world.state(d)
-        seen = Observation(q, qd, d, world.contacts(d), log["ctrl"][-1] if log["ctrl"] else None)
-        command: Command = controller(t, seen)
-        if command.hold and plan_end is None:
-            plan_end = len(log["t"])
-        request = np.asarray(command.torque, dtype=float)
-        world.actuate(d, actuators(t, request) if command.delayed else request)
-        mujoco.mj_forward(model, d)
-        after = world.contacts(d)
-        for key, value in zip(_LOGGED, (t, d.qpos, d.qvel, q, qd, request, d.ctrl, after.grf, after.feet,
-                                        after.foot_force, after.others, command.torso)):
-            log[key].append(value if key == "others" else np.copy(value))
-        if command.last:
-            break
-        model.opt.timestep = command.step
-        mujoco.mj_step(model, d)
-        t = command.next_time
-        if until is not None and t > until:
-            break
-    a = {key: np.array(v) for key, v in log.items() if key != "others"}
-    return Replay3D(t=a["t"], qpos=a["qpos"], qvel=a["qvel"], q=a["q"], qd=a["qd"], request=a["request"],
-                    ctrl=a["ctrl"], grf=a["grf"], feet=a["feet"].astype(bool), foot_force=a["foot_force"],
-                    others=tuple(log["others"]), planned_torso=a["torso"],
-                    plan_end=plan_end if plan_end is not None else len(log["t"]), diverged_at=diverged)
+    """Step ``world`` from ``d`` under ``controller`` through :func:`biped.mujoco.sim.run` until its ``last``
+    command, a blow-up (a rate beyond :data:`biped.mujoco.sim.DIVERGED_RATE`) or the clock passing ``until``,
+    s; every command's torques reach the actuators ``delay`` s late (the delay line) and are clipped to
+    their ``ctrlrange``; each step is one ``mj_step`` (the model's own integrator) of the command's ``step``."""
+    return sim.run(world, d, controller, start=start, perturbation=Perturbation(delay=delay), until=until)

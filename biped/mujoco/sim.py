@@ -132,8 +132,8 @@ class Command:
     next_time : s, the controller's clock after that step (the controller keeps the clock: a replay's
         samples are its plan's times, not a sum of steps).
     torso : rad, the torso angle phi3 the controller is steering to (the fall check measures from it).
-    integrator : "rk4" (``mj_RungeKutta``, order 4) or "implicit" (``mj_step`` with MuJoCo's implicitfast
-        integrator, for the position servos' damping).
+    integrator : "rk4" (``mj_RungeKutta``, order 4) or "implicit" (``mj_step``: the planar robot's servos
+        switch the model to MuJoCo's implicitfast integrator, for their damping; the H1 keeps its file's).
     servo : (kp, kd), each (3,), to switch the position servos on with these gains (and the integrator to
         implicitfast) from this sample on; None: leave them.
     servo_target : (3,) rad, the position servos' target joint angles (None: leave them).
@@ -324,47 +324,89 @@ def saturate(robot: Robot, d: mujoco.MjData, bound) -> None:
 _LOGGED = ("t", "q", "qd", "qpos", "qvel", "ctrl", "torque", "grf", "cop", "foot", "other", "torso")
 
 
-def run(robot: Robot, d: mujoco.MjData, controller, *, start: float = 0.0, perturbation: Perturbation = Perturbation(),
-        shift_at: float = np.inf, torque_limit=None, until: float | None = None) -> Replay:
-    """Step ``robot`` from its state ``d`` under ``controller`` until the controller's ``last`` command, a
-    blow-up, or the clock passing ``until`` (s); the module docstring says what each sample does.
+class Planar:
+    """The planar robot of :mod:`biped.mujoco.mjcf` as :func:`run`'s world: what the loop asks of a world
+    (``model``, ``floor_geom``, ``LOGGED`` and ``TORQUE``, the logged keys and the key of the applied
+    torques; :meth:`state`, :meth:`contacts`, :meth:`actuate`, :meth:`saturate`, :meth:`record`,
+    :meth:`result`). :class:`biped.mujoco.h1_world.H1World` is the other world, the 3D Unitree H1."""
+
+    LOGGED = _LOGGED
+    TORQUE = "torque"
+
+    def __init__(self, robot: Robot):
+        self.robot, self.model, self.floor_geom = robot, robot.model, robot.floor_geom
+
+    def state(self, d: mujoco.MjData):
+        """MODEL.md's (q, qd), (12,) each, of the current state."""
+        return body_state(self.robot, d), body_rates(self.robot, d)
+
+    def contacts(self, d: mujoco.MjData):
+        """The floor's :class:`biped.mujoco.contacts.Contacts` of the current forward dynamics."""
+        return floor.read(self.robot, d)
+
+    def actuate(self, d: mujoco.MjData, command: Command, torque, forward_at_new_step: bool) -> None:
+        """Apply ``command`` with the motor torques ``torque`` (3,) N m, then the forward dynamics."""
+        _actuate(self.robot, d, command, torque, forward_at_new_step)
+
+    def saturate(self, d: mujoco.MjData, bound) -> None:
+        """Every joint's total torque within +-``bound`` (3,) N m (:func:`saturate`)."""
+        saturate(self.robot, d, bound)
+
+    def record(self, t: float, q, qd, d: mujoco.MjData, after, command: Command) -> tuple:
+        """One sample's values of :attr:`LOGGED`, copied."""
+        return tuple(np.copy(value) for value in (
+            t, q, qd, d.qpos, d.qvel, d.ctrl, d.actuator_force[:3] + d.actuator_force[3:], after.grf, after.cop,
+            after.foot, bool(after.others), command.torso))
+
+    def result(self, log: dict, plan_end, links, diverged) -> "Replay":
+        """The run's :class:`Replay`."""
+        return _replay(log, self.robot.params, plan_end, links, diverged)
+
+
+def run(robot, d: mujoco.MjData, controller, *, start: float = 0.0, perturbation: Perturbation = Perturbation(),
+        shift_at: float = np.inf, torque_limit=None, until: float | None = None):
+    """Step ``robot`` (a :class:`biped.mujoco.mjcf.Robot`, run as a :class:`Planar` world, or another world
+    such as :class:`biped.mujoco.h1_world.H1World`) from its state ``d`` under ``controller`` until the
+    controller's ``last`` command, a blow-up, or the clock passing ``until`` (s); the module docstring says
+    what each sample does. Returns the world's result (:class:`Replay` for the planar robot).
 
     ``start``: s, the clock of the first sample; ``perturbation``: its ``delay`` and ``floor_shift`` act
     here (the floor moves once the foot's x passes ``shift_at``, m); ``torque_limit``: (3,) N m, every
     joint's total torque saturates at +-this (None: unbounded).
     """
-    model = robot.model
+    world = Planar(robot) if isinstance(robot, Robot) else robot
+    model = world.model
     limit = torque_bound(torque_limit)
     actuators = DelayLine(perturbation.delay, controller.resting)
-    log = {key: [] for key in _LOGGED}
+    log = {key: [] for key in world.LOGGED}
+    applied = log[world.TORQUE]
     links, diverged, shifted, plan_end, t = set(), None, False, None, start
     while True:
         # state first (positions and rates do not depend on the control), then the command, then the
         # forward dynamics with that command: mj_RungeKutta takes its first stage from d.qacc, which
         # must be this step's, not the previous command's (an error of order dt at every torque jump)
         mujoco.mj_forward(model, d)
-        q_now, qd_now = body_state(robot, d), body_rates(robot, d)
+        q_now, qd_now = world.state(d)
         if perturbation.floor_shift and not shifted and q_now[0] >= shift_at:  # the foot over the step, in the air
-            model.geom_pos[robot.floor_geom, 2] += perturbation.floor_shift
+            model.geom_pos[world.floor_geom, 2] += perturbation.floor_shift
             shifted = True
             mujoco.mj_forward(model, d)
         if not (np.all(np.isfinite(d.qvel)) and np.max(np.abs(d.qvel)) < DIVERGED_RATE):
             diverged = float(t)
             break
-        seen = Observation(q_now, qd_now, d, floor.read(robot, d), log["torque"][-1] if log["torque"] else None)
+        seen = Observation(q_now, qd_now, d, world.contacts(d), applied[-1] if applied else None)
         command = controller(t, seen)
         if command.hold and plan_end is None:
             plan_end = len(log["t"])
-        _actuate(robot, d, command, actuators(t, command.torque) if command.delayed else command.torque,
-                 controller.forward_at_new_step)
+        world.actuate(d, command, actuators(t, command.torque) if command.delayed else command.torque,
+                      controller.forward_at_new_step)
         bound = _bound(limit, command.bound)
         if bound is not None:
-            saturate(robot, d, bound)
-        after = floor.read(robot, d)
+            world.saturate(d, bound)
+        after = world.contacts(d)
         links.update(after.others)
-        for key, value in zip(_LOGGED, (t, q_now, qd_now, d.qpos, d.qvel, d.ctrl, d.actuator_force[:3] + d.actuator_force[3:],
-                                        after.grf, after.cop, after.foot, bool(after.others), command.torso)):
-            log[key].append(np.copy(value))
+        for key, value in zip(world.LOGGED, world.record(t, q_now, qd_now, d, after, command)):
+            log[key].append(value)
         if command.last:
             break
         model.opt.timestep = command.step
@@ -375,7 +417,7 @@ def run(robot: Robot, d: mujoco.MjData, controller, *, start: float = 0.0, pertu
         t = command.next_time
         if until is not None and t > until:
             break
-    return _replay(log, robot.params, plan_end, tuple(sorted(links)), diverged)
+    return world.result(log, plan_end, tuple(sorted(links)), diverged)
 
 
 def _actuate(robot: Robot, d: mujoco.MjData, command: Command, torque, forward_at_new_step: bool) -> None:
