@@ -210,9 +210,9 @@ def test_the_verdict_shows_the_safe_and_optimal_jumps_only_when_their_runs_exist
     page = front_page(tmp_path, {"runs": {**paper, **more}}, [])
     assert "id='verdict-safe_jump'" in page and "id='verdict-optimal_jump'" in page
     assert "<td>4 of 5</td>" in page and "<td>1 / 179 / 230</td>" in page and "<td>0.00 / 1.40 / 2.60</td>" in page
-    # the demands beside the limits they are judged by (the h1 preset's, the last row); the notes as a list
+    # the demands beside the limits they are judged by (the paper_scale preset's, the last row); the notes as a list
     demands = page[page.index("<table id='demands'>"):]
-    assert "limits (<code>h1</code>)" in demands and "<td>80 / 600 / 400</td>" in demands and "<td>3.5</td>" in demands
+    assert "limits (<code>paper_scale</code>)" in demands and "<td>80 / 600 / 400</td>" in demands and "<td>3.5</td>" in demands
     assert "<ul id='verdict-notes'>" in page and "falls 0.21 s after touchdown" in page
     assert "id='verdict-safe_jump'" not in front_page(tmp_path, {"runs": paper}, [])
 

@@ -131,7 +131,7 @@ def _rise(record: dict) -> float | None:
 
 
 def _force_mg(record: dict) -> float | None:
-    """The largest vertical ground force averaged over the checks' window (5 ms under h1), in weights m g
+    """The largest vertical ground force averaged over the checks' window (5 ms under paper_scale), in weights m g
     (the stance's for a jump without a landing phase)."""
     checks = record.get("checks") if isinstance(record.get("checks"), dict) else {}
     force, p = as_number(checks.get("max_vertical_grf_averaged")), record.get("parameters", {})
@@ -171,7 +171,7 @@ def _campaign_cell(campaign, safe) -> str:
 
 
 def _demands_table(rows: list[dict], limits: CheckLimits) -> str:
-    """What each jump asks of the robot, peak by peak, under the limits of an H1-class leg (their last row)."""
+    """What each jump asks of the robot, peak by peak, under the ``paper_scale`` limits (their last row)."""
     def joints(values, fmt, scale=1.0):
         if values is None:
             return "–"
@@ -185,7 +185,7 @@ def _demands_table(rows: list[dict], limits: CheckLimits) -> str:
     torques = [getattr(limits, f"{j}_torque") for j in JOINTS]
     speeds = [getattr(limits, f"{j}_speed") for j in JOINTS]
     powers = [getattr(limits, f"{j}_power") for j in JOINTS]
-    limit = (f"<tr class='limits'><th scope='row' class='text'>limits (<code>h1</code>)</th><td>–</td>"
+    limit = (f"<tr class='limits'><th scope='row' class='text'>limits (<code>paper_scale</code>)</th><td>–</td>"
              f"<td>{joints(torques, '{:.0f}')}</td><td>{joints(speeds, '{:.0f}')}</td>"
              f"<td>{joints(powers, '{:.2f}', 1e-3)}</td><td>{number_cell(limits.max_grf, '{:.1f}')}</td></tr>")
     return ("<table id='demands'><thead><tr><th>jump</th><th>CoM rise (m)</th><th>peak torque ankle / knee / hip (N m)</th>"
@@ -220,9 +220,10 @@ def _headline(runs: dict) -> str:
 def _demands_intro(rows: list[dict]) -> str:
     if not rows:
         return ""
-    return ("**What each jump asks of the robot**, against the limits of an H1-class leg (the `h1` preset of "
-            "`biped.analysis.limits`: two Unitree H1 legs' torques and powers, one joint's speeds; every check "
-            "in full: [the results](results.md)):\n\n" + _demands_table(rows, preset("h1")))
+    return ("**What each jump asks of the robot**, against the `paper_scale` limits of "
+            "`biped.analysis.limits` (this project's body with two Unitree H1 legs' torques and powers, one "
+            "joint's speeds; the H1's own limits are the `h1` preset; every check "
+            "in full: [the results](results.md)):\n\n" + _demands_table(rows, preset("paper_scale")))
 
 
 def front_page(reports: Path, results: dict, chapters: list[dict], prefix: str = "") -> str:
