@@ -205,9 +205,10 @@ def solve_profile(x0: float, vx0: float, y0: float, v0: float, params: Parameter
     point = force_line_point(x0, y0, vx0, v0)
     raise UnreachableMotionError(
         f"landing phase: no CoM drop in (0, {hi:.3g}) m brings the robot to rest with the ZMP at the foot centre: "
-        f"it touches down with the CoM {x0:+.4f} m from the ankle moving at ({vx0:.4g}, {v0:.4g}) m/s (a force "
-        f"stopping it along its path would meet the ground {point:+.3f} m from the ankle; the foot reaches "
-        f"{sole_length(params) / 2:g} m); only a touchdown planned for it can (biped.engine.landing.landing_gap, aim 'capture')",
+        f"it touches down with the CoM {x0:+.4f} m from the foot centre moving at ({vx0:.4g}, {v0:.4g}) m/s (a "
+        f"force stopping it along its path would meet the ground {point:+.3f} m from the foot centre; the foot "
+        f"reaches {sole_length(params) / 2:g} m); only a touchdown planned for it can "
+        "(biped.engine.landing.landing_gap, aim 'capture')",
         "landing", t_touchdown)
 
 
@@ -300,10 +301,11 @@ def landing_record(trajectory) -> dict:
     Always: the touchdown state relative to the sole's centre (the ankle in the paper's body;
     ``touchdown_com_offset`` m, ``touchdown_com_velocity`` m/s) and ``force_line_point`` (m from it,
     :func:`force_line_point`) beside ``foot_half_length`` (half the sole): a force that stops the CoM
-    without pitching must meet the ground within the foot. Without a landing phase (the paper's jump) ``"phase"`` is False. With one: the plan,
-    the solved profile, the landing's ``duration`` (s), ``peak_vertical_grf`` (N and in weights),
-    ``required_friction``, ``max_abs_zmp`` (m from the sole's centre), ``max_abs_angular_momentum`` (kg m^2/s) over the landing,
-    the final CoM offset (m) and speeds, ``at_rest``, ``only_foot_touches`` and ``ends_standing``.
+    without pitching must meet the ground within the foot. Without a landing phase (the paper's jump)
+    ``"phase"`` is False. With one: the plan, the solved profile, the landing's ``duration`` (s),
+    ``peak_vertical_grf`` (N and in weights), ``required_friction``, ``max_abs_zmp`` (m from the sole's
+    centre), ``max_abs_angular_momentum`` (kg m^2/s) over the landing, the final CoM offset (m from the
+    sole's centre) and speeds, ``at_rest``, ``only_foot_touches`` and ``ends_standing``.
     """
     from ..model.kinematics import joint_points
 
