@@ -325,7 +325,7 @@ def landing_record(trajectory) -> dict:
     info, land = r.landing_info, r.landing
     weight = p.total_mass * p.g
     force = r.grf[land]
-    zmp_land = r.zmp[r.landing[r.zmp_mask]] + (ankle[0] + fx)  # Trajectory.zmp is from the foot's CoM
+    zmp_land = r.zmp[r.landing[r.zmp_mask]]  # Trajectory.zmp: from the sole's centre
     final_offset = float(r.com[-1, 0] - centre[-1, 0])
     rates = float(np.max(np.abs(r.qd[-1])))
     points = joint_points(r.q[land], p)  # knee, hip, head must stay above the ground; the foot is on it

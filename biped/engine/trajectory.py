@@ -13,9 +13,11 @@ from ..model.kinematics import (
     CentreOfMassSamples,
     ankle_position,
     centre_of_mass,
+    foot_offset,
     geometry,
     joint_constraint_residuals,
     joint_points,
+    stance_ankle,
 )
 from ..model.momentum import centroidal_angular_momentum
 from ..model.parameters import Parameters
@@ -96,10 +98,13 @@ class Trajectory(CentreOfMassSamples):
 
     @cached_property
     def support_frame_q(self) -> np.ndarray:
-        """q (N, 12) with x measured from the supporting foot's centre: as q in stance and flight,
-        minus the landing foot's x0 in the landing phase (eqs. 13-14 hold about the foot centre)."""
+        """q (N, 12) with x measured from the supporting sole's centre: as q in stance and flight (whose
+        origin it is), minus the landing sole's centre in the landing phase, the foot's CoM x0 less the
+        sole's centre-to-CoM offset (eqs. 13-14 hold about the sole's centre; in the paper's body the foot's
+        CoM is that centre)."""
         q = np.array(self.q)
-        shift = np.where(self.landing, self.q[self.touchdown_index, 0], 0.0)
+        to_com = stance_ankle(self.params)[0] + foot_offset(self.params)[0]  # the sole's centre to the foot's CoM, m
+        shift = np.where(self.landing, self.q[self.touchdown_index, 0] - to_com, 0.0)
         q[:, X] -= shift[:, None]
         return q
 
