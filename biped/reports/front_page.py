@@ -20,7 +20,7 @@ e = html.escape
 #: The jumps of the front page's verdict after the paper's, each where its run exists: (run, what it is).
 #: A designer's run that says its distance (``design.D``) is named by it.
 VERDICT_RUNS = (("config1_landing", "the landing-aware jump"), ("safe_jump", "the designer's jump for 1 m"),
-                ("safe_jump_far", "the designer's farthest safe jump"), ("optimal_jump", "the optimal jump (collocation)"))
+                ("safe_jump_far", "the designer's farthest jump that passes every check"), ("optimal_jump", "the optimal jump (collocation)"))
 
 
 def _largest(value):
