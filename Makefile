@@ -5,6 +5,12 @@ PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
+# One BLAS/OpenMP thread in every process (tests, notebooks, their workers): a multithreaded BLAS sums in an
+# order that depends on the core count, and the SLSQP and IPOPT searches amplify that last bit into another
+# iterate, so the numbers would depend on the machine. Parallel work is spread over processes instead.
+export OMP_NUM_THREADS := 1
+export OPENBLAS_NUM_THREADS := 1
+export MKL_NUM_THREADS := 1
 
 .PHONY: test test-all reports bench clean distclean venv generate schematic lab
 
