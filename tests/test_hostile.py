@@ -341,9 +341,14 @@ def test_a_killed_writer_leaves_one_complete_set(tmp_path, signum):
     for trial in range(8):
         folder = tmp_path / f"trial{trial}"
         process = start_writer(folder, "w")
-        time.sleep(rng.uniform(0.0, 0.06))
-        process.send_signal(signum)
-        process.wait(timeout=20)
+        try:
+            time.sleep(rng.uniform(0.0, 0.06))
+            process.send_signal(signum)
+            process.wait(timeout=20)
+        finally:  # a writer that outlived its signal (one started with SIGINT ignored, say) is not left running
+            if process.poll() is None:
+                process.kill()
+                process.wait()
         assert process.returncode != 0
         if signum == signal.SIGKILL:
             if not (folder / outputs.JOURNAL).exists():  # killed outside the renames: whole as it is
