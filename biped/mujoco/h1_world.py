@@ -301,5 +301,6 @@ def run(world: H1World, d: mujoco.MjData, controller, *, start: float = 0.0, del
     """Step ``world`` from ``d`` under ``controller`` through :func:`biped.mujoco.sim.run` until its ``last``
     command, a blow-up (a rate beyond :data:`biped.mujoco.sim.DIVERGED_RATE`) or the clock passing ``until``,
     s; every command's torques reach the actuators ``delay`` s late (the delay line) and are clipped to
-    their ``ctrlrange``; each step is one ``mj_step`` (the model's own integrator) of the command's ``step``."""
+    their ``ctrlrange``; ``sim.run`` takes each step, with the model's own integrator (the commands ask
+    for "implicit"): nothing here steps MuJoCo."""
     return sim.run(world, d, controller, start=start, perturbation=Perturbation(delay=delay), until=until)
