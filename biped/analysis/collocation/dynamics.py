@@ -8,7 +8,9 @@ constraints bound (joint rates, flexions, point heights, the CoM's x).
     M(s) s_dd = Q - h(s, s_d),   Q = (R_x, R_y, M_z - tau1, tau1 - tau2, tau2 - tau3, tau3)
 
 with joint torques tau (N m; ankle, knee, hip; link below on link above, CCW) and the ground's force R
-(N) and moment M_z (N m) about the foot centre (the centre of pressure is at M_z / R_y from it). The
+(N) at the foot's CoM and its moment M_z (N m) about that point (the sole's centre in the paper's body,
+where the centre of pressure is at M_z / R_y from it; in a general body the sole's centre is
+:func:`foot_centre_offset` from it). The
 same code object is evaluated on CasADi's symbols (its ``sin``/``cos`` swapped in, :func:`lagrange_with`),
 so the collocation, the re-integration and the property tests use one definition.
 
@@ -22,7 +24,7 @@ import types
 import numpy as np
 
 from ...model.generated import batched
-from ...model.kinematics import PHI, X, Y, com_sum
+from ...model.kinematics import PHI, X, Y, com_sum, foot_offset, stance_ankle
 from ...model.parameters import Parameters
 
 #: indices in q (MODEL.md's order) of the generalised coordinates s = (x0, y0, phi0, phi1, phi2, phi3)
@@ -96,21 +98,56 @@ def flexion(s):
     return [s[4] - s[3], s[4] - s[5]]
 
 
-def point_heights(s, params: Parameters, sin):
-    """Heights (m) of the foot ends, ankle, knee, hip and head for s (phi0 = 0 is a constraint)."""
+def foot_centre_offset(params: Parameters) -> tuple[float, float]:
+    """The foot's CoM seen from the sole's centre with the foot flat on the ground, m: (x, y) =
+    :func:`~biped.model.kinematics.stance_ankle` + :func:`~biped.model.kinematics.foot_offset` ((0, 0) in the
+    paper's body, whose foot's CoM is the sole's centre). The collocation's x0, y0 are the foot's CoM; its
+    travel and the ZMP are the sole centre's."""
+    (ax, ay), (fx, fy) = stance_ankle(params), foot_offset(params)
+    return ax + fx, ay + fy
+
+
+def _plus(value, coefficient, factor):
+    """value + coefficient * factor, or value itself where the coefficient is 0 (the paper's body: its
+    expressions stay the ones its program was built with, term for term)."""
+    return value if coefficient == 0 else value + coefficient * factor
+
+
+def ankle_position(s, params: Parameters, sin, cos):
+    """The ankle (x, y), m, for s: the foot's CoM (x0, y0) less :func:`~biped.model.kinematics.foot_offset`
+    turned by phi0 (the foot's CoM is the ankle in the paper's body)."""
+    fx, fy = foot_offset(params)
+    x0, y0, p0 = s[0], s[1], s[2]
+    ax = _plus(_plus(x0, -fx, cos(p0)), fy, sin(p0))
+    ay = _plus(_plus(y0, -fx, sin(p0)), -fy, cos(p0))
+    return ax, ay
+
+
+def point_heights(s, params: Parameters, sin, cos):
+    """Heights (m) of the sole's ends (toe, heel), ankle, knee, hip and head for s (phi0 = 0 is a
+    constraint): the sole ``toe`` ahead of and ``heel`` behind the ankle, ``ankle_height`` below it; the
+    joints at the links' ends (eqs. (1)-(9) with the general body)."""
     l0, l1, l2, l3 = params.lengths
-    y0, p0, p1, p2, p3 = s[1], s[2], s[3], s[4], s[5]
-    knee = y0 + l1 * sin(p1)
+    p0, p1, p2, p3 = s[2], s[3], s[4], s[5]
+    _, ankle = ankle_position(s, params, sin, cos)
+    h = params.ankle_height
+    toe = _plus(ankle + params.toe * sin(p0), -h, cos(p0))
+    heel = _plus(ankle - params.heel * sin(p0), -h, cos(p0))
+    knee = ankle + l1 * sin(p1)
     hip = knee + l2 * sin(p2)
-    return [y0 + l0 / 2 * sin(p0), y0 - l0 / 2 * sin(p0), y0, knee, hip, hip + l3 * sin(p3)]
+    return [toe, heel, ankle, knee, hip, hip + l3 * sin(p3)]
 
 
-def com_x(s, params: Parameters, cos):
-    """The whole-body CoM's x (m) for s, the foot's centre at x0 (eqs. (3)-(9)), as the collocation states
-    it (the links' centres up the chain, then the mass-weighted sum over M)."""
+def com_x(s, params: Parameters, sin, cos):
+    """The whole-body CoM's x (m) for s (eqs. (3)-(9), the general body's CoMs ``com_i`` along and
+    ``perp_i`` across each link), as the collocation states it: the links' CoMs up the chain from the
+    ankle, then the mass-weighted sum over M."""
     l0, l1, l2, l3 = params.lengths
     x0, p1, p2, p3 = s[0], s[3], s[4], s[5]
-    x1 = x0 + l1 / 2 * cos(p1)
-    x2 = x1 + l1 / 2 * cos(p1) + l2 / 2 * cos(p2)
-    x3 = x2 + l2 / 2 * cos(p2) + l3 / 2 * cos(p3)
+    ankle, _ = ankle_position(s, params, sin, cos)
+    c1, c2, c3 = params.com1 * l1, params.com2 * l2, params.com3 * l3
+    e1, e2, e3 = params.perp1, params.perp2, params.perp3
+    x1 = _plus(ankle + c1 * cos(p1), -e1, sin(p1))
+    x2 = _plus(_plus(x1 + (l1 - c1) * cos(p1) + c2 * cos(p2), e1, sin(p1)), -e2, sin(p2))
+    x3 = _plus(_plus(x2 + (l2 - c2) * cos(p2) + c3 * cos(p3), e2, sin(p2)), -e3, sin(p3))
     return com_sum((x0, x1, x2, x3), params)

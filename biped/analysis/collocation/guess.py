@@ -9,7 +9,7 @@ import numpy as np
 
 from ...engine.trajectory import LANDING, STANCE, Trajectory
 from ..inverse_dynamics import joint_loads
-from .dynamics import S_INDEX
+from .dynamics import S_INDEX, foot_centre_offset
 from .problem import PHASE_CODES
 from .reading import phase_nodes, sample
 from .solution import Solution
@@ -56,13 +56,16 @@ class Guess:
 def guess_from_trajectory(trajectory: Trajectory, hold: float = 0.6, label: str = "") -> Guess:
     """A :class:`Guess` from any jump of this project (the landing-aware runs, or issue 17's safe jump):
     its samples, its Newton-Euler torques and ground force (:mod:`biped.analysis.inverse_dynamics`) and
-    the moment of R about the foot centre. Without a landing phase, the touchdown posture is held
+    the moment of R about the foot's CoM (the sole's centre in the paper's body). Without a landing phase, the touchdown posture is held
     ``hold`` s."""
     r = trajectory
     loads = joint_loads(r)
     s, s_d, s_dd = r.q[:, S_INDEX], r.qd[:, S_INDEX], r.qdd[:, S_INDEX]
-    moment = np.zeros(len(r.t))
+    moment = np.zeros(len(r.t))  # about the sole's centre, then about the foot's CoM (the collocation's M_z)
     moment[r.zmp_mask] = r.zmp * loads.grf[r.zmp_mask, 1]
+    fx, fy = foot_centre_offset(r.params)
+    if (fx, fy) != (0.0, 0.0):
+        moment[r.support] += -fx * loads.grf[r.support, 1] + fy * loads.grf[r.support, 0]
     force = np.column_stack([loads.grf, moment])
     t, phase, torque = np.asarray(r.t), np.asarray(r.phase), loads.torque
     if not np.any(phase == LANDING):

@@ -2,7 +2,7 @@
 
 **Phases** (durations T_s, T_f, T_l are decision variables, N nodes each, h = T / N):
 
-1. stance: the foot flat and fixed at the origin (eqs. 1-3; its coordinates are constants); the robot
+1. stance: the foot flat with its sole centred on the origin (eqs. 1-3; its coordinates are constants); the robot
    starts at rest with its CoM over the foot (it could stand there); at takeoff the ground force is
    zero (R and M_z = 0: the foot unloads, no force step);
 2. flight: R = M_z = 0; the foot flat **by construction** (phi0 = 0, eq. 3, as in the paper's flight):
@@ -11,12 +11,14 @@
    the ankle's limit); the foot's vertical acceleration is >= 0 at lift-off and touchdown;
 3. touchdown: the foot flat, on the ground and **at rest** (velocity zero: no impact, as the
    landing-aware jumps of :mod:`biped.engine.landing`), at x0 = x_L, the travel;
-4. landing: the foot fixed at x_L (constants), to rest: s_d = s_dd = 0 at the end (static).
+4. landing: the sole centred at x_L (the travel; constants), to rest: s_d = s_dd = 0 at the end (static).
 
 **Constraints** (the checks of :mod:`biped.analysis.checks`, with :data:`PAPER_SCALE`): R_y >= 0,
-|R_x| <= mu R_y, |M_z| <= (l0/2) R_y (ZMP within the foot), R_y <= ``max_grf`` m g; |tau_j| <= tau_max,
+|R_x| <= mu R_y, the ZMP within the sole (|moment about the sole's centre| <= (heel + toe) / 2 R_y),
+R_y <= ``max_grf`` m g; |tau_j| <= tau_max,
 |omega_j| <= omega_max, |tau_j omega_j| <= P_max; knee flexion phi2 - phi1 and hip flexion phi2 - phi3
-within their ranges; every drawn point (foot ends, ankle, knee, hip, head) at y >= 0. They hold at every
+within their ranges, and the ankle angle phi1 - phi0 where the limits narrow it from [0, pi] (the
+``h1`` presets); every drawn point (foot ends, ankle, knee, hip, head) at y >= 0. They hold at every
 node and midpoint with the design margins of :class:`Margins`, and between them: at more points per
 interval (:attr:`Problem.check_points`, ``support_points``, ``contact_points``) on the inverse dynamics of
 the interpolated motion, which is what the checks compute on the resampled optimum; in flight that motion

@@ -11,10 +11,10 @@ import numpy as np
 from ...engine.rk4 import integrate
 from ...engine.trajectory import FLIGHT, LANDING, Trajectory
 from ...model.gap import GapPolynomials
-from ...model.kinematics import body_accelerations, body_coordinates, body_velocities
+from ...model.kinematics import body_accelerations, body_coordinates, body_velocities, foot_offset, sole_length
 from ...model.parameters import Parameters
 from ..inverse_dynamics import JOINTS, joint_loads
-from .dynamics import accelerations, flexion, joint_rates
+from .dynamics import accelerations, flexion, foot_centre_offset, joint_rates
 from .interpolation import position_weights, quadratic, velocity_weights
 from .problem import PHASE_CODES, PHASES, Problem
 from .solution import Solution
@@ -65,11 +65,12 @@ def sample(solution: Solution, dt: float) -> dict:
 def trajectory(solution: Solution, params: Parameters, dt: float | None = None) -> Trajectory:
     """The optimum as a :class:`~biped.engine.trajectory.Trajectory` (body coordinates from the joint
     angles and the foot, phi0 = 0), sampled by :func:`sample` at ``dt`` (default ``params.dt``), so that
-    the checks, inverse dynamics and MuJoCo replays of every other jump apply to it unchanged. Its
+    the checks, inverse dynamics and MuJoCo replays of every other jump apply to it unchanged (the ankle
+    is the foot's CoM x0, y0 less :func:`~biped.model.kinematics.foot_offset`, the foot flat). Its
     flight follows no gap polynomials: ``gap`` holds zero polynomials over the flight time."""
     x = sample(solution, params.dt if dt is None else dt)
-    theta, foot = x["s"][:, 3:], x["s"][:, :2]
-    q = body_coordinates(theta, foot, params)
+    theta = x["s"][:, 3:]
+    q = body_coordinates(theta, x["s"][:, :2] - np.asarray(foot_offset(params)), params)  # the ankle (phi0 = 0)
     qd = body_velocities(theta, x["s_d"][:, 3:], x["s_d"][:, :2], params)
     qdd = body_accelerations(theta, x["s_d"][:, 3:], x["s_dd"][:, 3:], x["s_dd"][:, :2], params)
     gap = GapPolynomials(bx=np.zeros(5), ay=np.zeros(6), Tf=float(solution.durations[1]))
@@ -192,7 +193,8 @@ def active_constraints(solution: Solution, params: Parameters, problem: Problem 
                     note("vertical ground force", name)
                 if abs(f[0]) >= (1 - within) * keep * margin.mu(lim) * f[1]:
                     note("friction", name)
-                if abs(f[2]) >= (1 - within) * (params.l0 / 2 - margin.zmp) * f[1]:
+                fx, fy = foot_centre_offset(params)
+                if abs(f[2] + fx * f[1] - fy * f[0]) >= (1 - within) * (sole_length(params) / 2 - margin.zmp) * f[1]:
                     note("ZMP at the foot's end", name)
     for p, (name, (lo, hi)) in enumerate(zip(PHASES, problem.durations)):
         d = solution.durations[p]

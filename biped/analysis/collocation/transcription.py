@@ -26,9 +26,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...engine.trajectory import FLIGHT
+from ...model.kinematics import sole_length
 from ...model.parameters import Parameters
 from ..inverse_dynamics import JOINTS
-from .dynamics import com_x, flexion, generalised_force, joint_rates, lagrange_with, point_heights
+from .dynamics import _plus, com_x, flexion, foot_centre_offset, generalised_force, joint_rates, lagrange_with, point_heights
 from .guess import Guess
 from .interpolation import position_weights, quadratic, velocity_weights
 from .problem import EFFORT_WEIGHT, PHASE_CODES, PHASES, Problem
@@ -44,9 +45,13 @@ class Bounds:
 
     keep : 1 - the margins' fraction.  mu : the design friction coefficient.  weight : m g, N.
     tau_max, speed_max, power_max : (3,) N m (the limit itself: torques are scaled by it), rad/s and W
-    (with the margin).  knee_range, hip_range : (min, max) rad, with the angle margin.  half_foot : m, the
-    ZMP's room either side of the foot centre.  max_grf : m g, the limits' (``keep`` is applied at use).
-    landing_grf : m g, the landing's ceiling on R_y (:meth:`Margins.grf_ceiling`).
+    (with the margin).  knee_range, hip_range : (min, max) rad, with the angle margin.  ankle_range :
+    (min, max) rad, the ankle angle phi1 - phi0 with the angle margin, or None where the limits' range is
+    [0, pi] (the shank above the sole, which the knee's height above the ground already holds in support).
+    half_foot : m, the ZMP's room either side of the sole's centre.  max_grf : m g, the limits' (``keep``
+    is applied at use).  landing_grf : m g, the landing's ceiling on R_y (:meth:`Margins.grf_ceiling`).
+    foot : (x, y) m, the foot's CoM from the sole's centre, the foot flat on the ground
+    (:func:`~biped.analysis.collocation.dynamics.foot_centre_offset`).
     """
 
     keep: float
@@ -57,9 +62,11 @@ class Bounds:
     power_max: np.ndarray
     knee_range: tuple
     hip_range: tuple
+    ankle_range: tuple | None
     half_foot: float
     max_grf: float
     landing_grf: float
+    foot: tuple
 
 
 def bounds(params: Parameters, problem: Problem) -> Bounds:
@@ -76,13 +83,15 @@ def bounds(params: Parameters, problem: Problem) -> Bounds:
     power_max = keep * np.array([getattr(lim, f"{j}_power") for j in JOINTS])
     knee_range = (lim.knee_min + margin.angle, lim.knee_max - margin.angle)
     hip_range = (lim.hip_min + margin.angle, lim.hip_max - margin.angle)
-    half_foot = params.l0 / 2 - margin.zmp
+    ankle_range = (None if (lim.ankle_min, lim.ankle_max) == (0.0, np.pi)
+                   else (lim.ankle_min + margin.angle, lim.ankle_max - margin.angle))
+    half_foot = sole_length(params) / 2 - margin.zmp
     if problem.rest_offset is not None and problem.rest_offset > half_foot:
         raise ValueError(f"rest_offset: {problem.rest_offset!r} m is not inside the foot's {half_foot:g} m "
                          "(half its length less the ZMP margin)")
     return Bounds(keep=keep, mu=mu, weight=weight, tau_max=tau_max, speed_max=speed_max, power_max=power_max,
-                  knee_range=knee_range, hip_range=hip_range, half_foot=half_foot, max_grf=lim.max_grf,
-                  landing_grf=landing_grf)
+                  knee_range=knee_range, hip_range=hip_range, ankle_range=ankle_range, half_foot=half_foot,
+                  max_grf=lim.max_grf, landing_grf=landing_grf, foot=foot_centre_offset(params))
 
 
 def dynamics_functions(params: Parameters, b: Bounds):
@@ -205,11 +214,15 @@ class Transcription:
         knee, hip = flexion(s)
         self.within(b.knee_range[0], knee, b.knee_range[1])
         self.within(b.hip_range[0], hip, b.hip_range[1])
-        for i, y in enumerate(point_heights(s, self.params, self.ca.sin)):
+        if b.ankle_range is not None:
+            self.within(b.ankle_range[0], s[3] - s[2], b.ankle_range[1])
+        for i, y in enumerate(point_heights(s, self.params, self.ca.sin, self.ca.cos)):
             if i >= 3 or not support:  # the foot's points reach the ground
                 self.within(0.0 if i < 3 else self.problem.margins.length, y, INF)
         if support and f is not None:
-            for ratio, side in ((keep * b.mu, f[0]), (b.half_foot, f[2])):  # the friction cone, the ZMP in the foot
+            # the ground's moment about the sole's centre (f[2] is about the foot's CoM, b.foot from that centre)
+            centre = _plus(_plus(f[2], b.foot[0], f[1]), -b.foot[1], f[0])
+            for ratio, side in ((keep * b.mu, f[0]), (b.half_foot, centre)):  # the friction cone, the ZMP in the sole
                 self.within(0, ratio * f[1] + side, INF)
                 self.within(0, ratio * f[1] - side, INF)
             self.within(-INF, f[1], self.grf_ceiling)
@@ -245,7 +258,11 @@ class Transcription:
         support = name != "flight"
         U, Um = opti.variable(3, n + 1), opti.variable(3, n)
         if support:
-            foot = ca.vertcat(0, 0, 0) if name == "stance" else ca.vertcat(self.travel, 0, 0)
+            fx, fy = self.bounds.foot  # the foot's CoM; the sole's centre at the origin and at x_L
+            if (fx, fy) == (0.0, 0.0):
+                foot = ca.vertcat(0, 0, 0) if name == "stance" else ca.vertcat(self.travel, 0, 0)
+            else:
+                foot = ca.vertcat(fx, fy, 0) if name == "stance" else ca.vertcat(self.travel + fx, fy, 0)
             Sj, Vj, Aj, Amj = (opti.variable(3, n + 1), opti.variable(3, n + 1), opti.variable(3, n + 1),
                                opti.variable(3, n))
             S = ca.vertcat(ca.repmat(foot, 1, n + 1), Sj)
@@ -321,7 +338,7 @@ class Transcription:
         S, V, A, F, Fm = x.S, x.V, x.A, x.F, x.Fm
         if name == "stance":
             self.equal(V[3:, 0])  # from rest (the foot flat at the origin: constants)
-            cx = com_x(S[:, 0], self.params, self.ca.cos)
+            cx = com_x(S[:, 0], self.params, self.ca.sin, self.ca.cos)
             stand = half_foot if problem.rest_offset is None else problem.rest_offset
             self.within(-stand, cx, stand)  # it stands there
             if problem.rest_offset is not None:  # static: the force is the weight, no step when it starts
@@ -331,11 +348,12 @@ class Transcription:
             # keeps it above the ground between the points
             self.within(0, A[1, 0], INF)
             self.within(0, A[1, n], INF)
-            self.equal(1e3 * S[1, n])  # scaled: the checks allow 1e-9 m below the ground
+            fx, fy = self.bounds.foot  # the foot's CoM from the sole's centre
+            self.equal(1e3 * _plus(S[1, n], -fy, 1.0))  # scaled: the checks allow 1e-9 m below the ground
             self.equal(S[2, n])  # (phi0'' = 0 keeps phi0 = 0 only to the tolerance)
             self.equal(V[2, n])  # touchdown: flat (phi0 = 0 throughout) on the ground, at rest
             self.equal(1e3 * V[:2, n])
-            self.equal(S[0, n] - self.travel)
+            self.equal(_plus(S[0, n], -fx, 1.0) - self.travel)  # x_L: the sole's centre
         load = problem.margins.support
         if name != "flight" and load > 0:  # the foot loaded, but where it unloads and loads
             first, last = (0, n - 1) if name == "stance" else (1, n)
@@ -346,7 +364,7 @@ class Transcription:
             self.equal(V[3:, n])  # at rest, static (the foot is at rest throughout)
             self.equal(A[3:, n])
             if problem.rest_offset is not None:  # standing at the end: the CoM near the foot centre
-                cx = com_x(S[:, n], self.params, self.ca.cos) - self.travel
+                cx = com_x(S[:, n], self.params, self.ca.sin, self.ca.cos) - self.travel
                 self.within(-problem.rest_offset, cx, problem.rest_offset)
 
     # -- the initial point -------------------------------------------------------------------------------
@@ -372,7 +390,7 @@ class Transcription:
                     f0 = values / b.weight
                     f0[:, 1] = np.maximum(f0[:, 1], 0.0)
                     opti.set_initial(var, f0.T)
-        opti.set_initial(self.travel, float(guess.s[np.flatnonzero(guess.phase == FLIGHT)[-1], 0]))
+        opti.set_initial(self.travel, float(guess.s[np.flatnonzero(guess.phase == FLIGHT)[-1], 0]) - b.foot[0])
 
     def start_at(self, solution: Solution) -> None:
         """The program's point set to ``solution`` (a solution of this problem's mesh): to evaluate its

@@ -1,0 +1,93 @@
+"""The collocation on a general planar body (biped.analysis.collocation with the lumped Unitree H1, issue 27
+item 5): its points, CoM and ground moment are the model's, and the paper's body keeps its expressions."""
+
+import numpy as np
+import pytest
+
+from biped.analysis.collocation import dynamics
+from biped.analysis.collocation.problem import Problem
+from biped.analysis.collocation.transcription import bounds, dynamics_functions
+from biped.analysis.limits import PRESETS
+from biped.model import samples
+from biped.model.kinematics import PHI, X, Y, body_coordinates, centre_of_mass, foot_offset, geometry, stance_ankle
+from biped.model.parameters import Parameters
+
+casadi = pytest.importorskip("casadi")
+
+
+@pytest.fixture(scope="module")
+def h1_params():
+    from biped.robots import h1
+    from biped.robots.lump import lump
+    return lump(h1.MJCF, h1.MAPPING).parameters()
+
+
+def posed(theta, ankle, phi0, params):
+    """q (12,) with the foot turned by phi0 about the ankle (body_coordinates holds it flat)."""
+    q = body_coordinates(theta[None], ankle[None], params)[0]
+    fx, fy = foot_offset(params)
+    c, s = np.cos(phi0), np.sin(phi0)
+    q[X[0]], q[Y[0]], q[PHI[0]] = ankle[0] + fx * c - fy * s, ankle[1] + fx * s + fy * c, phi0
+    return q
+
+
+def test_points_and_com_are_the_models_on_the_h1(h1_params):
+    rng = np.random.default_rng(3)
+    body = geometry(h1_params)
+    for _ in range(20):
+        theta, ankle, phi0 = rng.uniform(0.2, 2.8, 3), rng.uniform(-1, 1, 2), rng.uniform(-0.6, 0.6)
+        q = posed(theta, ankle, phi0, h1_params)
+        s = q[list(dynamics.S_INDEX)]
+        heights, _, _ = samples.point_heights(q[None], np.zeros((1, 12)), np.zeros((1, 12)), body)
+        assert np.max(np.abs(np.array(dynamics.point_heights(s, h1_params, np.sin, np.cos)) - heights[0])) < 1e-12
+        assert abs(dynamics.com_x(s, h1_params, np.sin, np.cos) - centre_of_mass(q, h1_params)[0, 0]) < 1e-12
+        assert np.max(np.abs(np.array(dynamics.ankle_position(s, h1_params, np.sin, np.cos)) - ankle)) < 1e-12
+
+
+def test_the_foot_centre_offset_puts_the_sole_on_the_ground(h1_params):
+    fx, fy = dynamics.foot_centre_offset(h1_params)
+    s = np.array([fx, fy, 0.0, 1.0, 2.2, 1.3])  # the foot flat with its sole centred on the origin
+    toe, heel = dynamics.point_heights(s, h1_params, np.sin, np.cos)[:2]
+    assert abs(toe) < 1e-15 and abs(heel) < 1e-15
+    ax, ay = dynamics.ankle_position(s, h1_params, np.sin, np.cos)
+    assert np.allclose((ax, ay), stance_ankle(h1_params), atol=1e-15, rtol=0)
+    assert ax - h1_params.heel == pytest.approx(-(h1_params.heel + h1_params.toe) / 2, abs=1e-15)
+    assert dynamics.foot_centre_offset(Parameters()) == (0.0, 0.0)
+
+
+def test_the_ground_moment_about_the_sole_centre_is_the_com_moment_at_rest(h1_params):
+    """Standing still, R = (0, m g) and the moment about the sole's centre is x_com m g: the program's
+    ZMP rows (the moment about the foot's CoM moved to the sole's centre) read it so."""
+    b = bounds(h1_params, Problem(limits=PRESETS["h1"]))
+    _, inverse = dynamics_functions(h1_params, b)
+    fx, fy = b.foot
+    for theta in ([1.0, 2.2, 1.3], [0.9, 2.3, 1.2], [1.3, 1.6, 1.57]):
+        s = np.array([fx, fy, 0.0, *theta])
+        u, f = (np.ravel(np.asarray(v)) for v in inverse(s, np.zeros(6), np.zeros(6)))
+        centre = f[2] + fx * f[1] - fy * f[0]  # m g m
+        assert f[0] == pytest.approx(0.0, abs=1e-12) and f[1] == pytest.approx(1.0, abs=1e-12)
+        assert centre == pytest.approx(dynamics.com_x(s, h1_params, np.sin, np.cos), abs=1e-12)
+
+
+def test_the_ankle_range_is_a_constraint_only_where_the_limits_narrow_it(h1_params):
+    assert bounds(Parameters(), Problem()).ankle_range is None
+    lo, hi = bounds(h1_params, Problem(limits=PRESETS["h1"])).ankle_range
+    assert lo == pytest.approx(PRESETS["h1"].ankle_min + 0.01) and hi == pytest.approx(PRESETS["h1"].ankle_max - 0.01)
+
+
+def test_the_paper_body_keeps_its_expressions():
+    """The paper's body: the points and the CoM are the expressions its program was built with (no term
+    for a zero offset), so that its IPOPT iterates are unchanged."""
+    p = Parameters()
+    s = casadi.SX.sym("s", 6)
+    l0, l1, l2, l3 = p.lengths
+    old_heights = [s[1] + l0 / 2 * casadi.sin(s[2]), s[1] - l0 / 2 * casadi.sin(s[2]), s[1]]
+    new = dynamics.point_heights([s[i] for i in range(6)], p, casadi.sin, casadi.cos)
+    for a, b in zip(old_heights, new):
+        assert str(a) == str(b)
+    x1 = s[0] + l1 / 2 * casadi.cos(s[3])
+    x2 = x1 + l1 / 2 * casadi.cos(s[3]) + l2 / 2 * casadi.cos(s[4])
+    x3 = x2 + l2 / 2 * casadi.cos(s[4]) + l3 / 2 * casadi.cos(s[5])
+    m0, m1, m2, m3 = p.masses
+    old = (m0 * s[0] + m1 * x1 + m2 * x2 + m3 * x3) / p.total_mass
+    assert str(old) == str(dynamics.com_x([s[i] for i in range(6)], p, casadi.sin, casadi.cos))
