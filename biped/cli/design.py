@@ -1,11 +1,14 @@
-"""The ``design`` command: ``python -m biped design --distance D [--obstacle H] [--limits NAME] [--simulations N]``.
+"""The ``design`` command: ``python -m biped design --distance D [--obstacle H] [--robot NAME] [--limits NAME]
+[--simulations N]``.
 
-:func:`biped.analysis.design.design` for the target, its search bounded by a count of whole simulations
+:func:`biped.analysis.design.design` for the target on the body of ``--robot`` (:mod:`biped.robots.registry`;
+judged by default by its own limit preset), its search bounded by a count of whole simulations
 (``--simulations``, the API's default :data:`biped.analysis.design.SIMULATIONS`; the answer is the same on
 every machine) or, when asked, by wall time (``--budget SECONDS``, whose answer depends on the machine),
 cached by its inputs and the designer's source
-(:func:`biped.io.cache.cached`, folder ``--cache``), its answer printed: safe or not, the margin and the
-limit that binds, the parameters and the landing plan.
+(:func:`biped.io.cache.cached`, folder ``--cache``; the key holds the robot's name and its whole body), its
+answer printed: safe or not, the margin and the limit that binds, the parameters and the landing plan, and
+the robot and limits it belongs to.
 """
 
 from __future__ import annotations
@@ -17,6 +20,7 @@ from pathlib import Path
 
 from ..analysis.design import SAMPLES, SIMULATIONS
 from .args import UsageError, count, parse_number
+from .jump import add_robot_arguments, robot_and_limits, robot_line
 
 #: Where the answers are kept unless ``--cache`` says otherwise.
 DEFAULT_CACHE = Path(os.environ.get("BIPED_DESIGN_CACHE", Path.home() / ".cache" / "biped-design"))
@@ -26,9 +30,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--distance", required=True, metavar="D", help="foot travel to reach, m")
     parser.add_argument("--obstacle", default="0", metavar="H",
                         help="height of a thin wall half way, m, that the foot must clear (default 0: none)")
-    parser.add_argument("--limits", default="paper_scale",
-                        help="the limit preset (biped.analysis.limits; default paper_scale: two H1 legs' motors on "
-                             "this project's body; h1: the Unitree H1's own)")
+    add_robot_arguments(parser, "the limits the answer must keep")
     bound = parser.add_mutually_exclusive_group()
     bound.add_argument("--simulations", type=count, metavar="N",
                        help=f"whole simulations of the search (default {SIMULATIONS}): a count, so that the answer "
@@ -48,13 +50,16 @@ def run_design(args) -> int:
     from ..analysis import design as designer
     from ..analysis.limits import preset
     from ..io.cache import cached
+    from ..model.parameters import Parameters
+    from ..robots.registry import robot_parameters
 
     D = parse_number(args.distance, "distance")
     H = parse_number(args.obstacle, "obstacle")
     budget = None if args.budget is None else parse_number(args.budget, "budget")
     simulations = SIMULATIONS if args.simulations is None and budget is None else args.simulations
+    chosen, limits_name = robot_and_limits(args)
     try:
-        limits = preset(args.limits)
+        limits = preset(limits_name)
     except ValueError as error:
         raise UsageError(f"--{error}") from None
     for name, value, ok, wanted in (("distance", D, 0 < D < math.inf, "positive and finite, m"),
@@ -65,13 +70,19 @@ def run_design(args) -> int:
                                     ("samples", args.samples, args.samples > 0, "positive")):
         if not ok:
             raise UsageError(f"--{name}: {value!r} must be {wanted}")
+    base = None if chosen.name == "paper" else robot_parameters(chosen.name)  # paper: the designer's default
     key = {"D": D, "H": H, "limits": limits.as_dict(), "simulations": simulations, "budget": budget,
-           "samples": args.samples, "seed": args.seed, "family": args.family}
-    row = cached(args.cache, f"design_D{D:g}_H{H:g}_{args.limits}_s{args.seed}_{args.family}", key,
-                 lambda: designer.design(D, obstacle=H, limits=limits, simulations=simulations, budget=budget,
-                                         samples=args.samples, seed=args.seed, family=args.family).row(),
+           "samples": args.samples, "seed": args.seed, "family": args.family, "robot": chosen.name,
+           "body": (Parameters() if base is None else base).as_dict()}
+    stem = "design_" + ("" if chosen.name == "paper" else f"{chosen.name}_")  # the paper's files keep their name
+    file_name = f"{stem}D{D:g}_H{H:g}_{limits_name}_s{args.seed}_{args.family}"
+    row = cached(args.cache, file_name, key,
+                 lambda: designer.design(D, obstacle=H, limits=limits, base=base, simulations=simulations,
+                                         budget=budget, samples=args.samples, seed=args.seed,
+                                         family=args.family).row(),
                  modules=["biped.analysis.design", "biped.engine.torso_landing"])
     print(format_design(row))
+    print(robot_line(chosen, limits_name))
     return 0 if row["feasible"] else 3
 
 

@@ -1,7 +1,8 @@
-"""The ``jump`` command: ``python -m biped jump --config 1 [--set NAME=VALUE ...] [--output DIR]``.
+"""The ``jump`` command: ``python -m biped jump --config 1 [--robot NAME] [--set NAME=VALUE ...] [--output DIR]``.
 
-One jump of :func:`biped.engine.jump.simulate`, its outcomes printed and, with ``--output``, its files written
-as one set (:func:`write_outputs`).
+One jump of :func:`biped.engine.jump.simulate` of the robot ``--robot`` (:mod:`biped.robots.registry`: the
+paper's body, or the lumped Unitree H1 from its standing crouch), its outcomes printed with the robot and the
+limit preset they are judged by and, with ``--output``, its files written as one set (:func:`write_outputs`).
 """
 
 from __future__ import annotations
@@ -43,14 +44,46 @@ def add_arguments(jump: argparse.ArgumentParser) -> None:
                                   ("--rise-time", 0.6, "over how long it rises, s")):
         jump.add_argument(option, default=None, metavar="NUMBER",
                           help=f"with --landing: {text} (default {default:g})")
-    jump.add_argument("--limits", default="paper_scale",
-                      help="the limits the checks judge by, a preset of biped.analysis.limits (default paper_scale: "
-                           "two H1 legs' motors on this project's body; h1: the Unitree H1's own)")
+    add_robot_arguments(jump, "the limits the checks judge by")
 
     def one_line_error(message):  # argparse's usage block would hide the one line that matters
         jump.exit(2, f"{jump.prog}: error: {message}\n")
 
     jump.error = one_line_error
+
+
+def add_robot_arguments(parser: argparse.ArgumentParser, limits_text: str) -> None:
+    """``--robot NAME`` (:data:`biped.robots.registry.ROBOTS`) and ``--limits NAME`` (a preset of
+    :mod:`biped.analysis.limits`, by default the robot's own: :func:`robot_and_limits`)."""
+    from ..robots.registry import ROBOTS
+
+    parser.add_argument("--robot", default="paper", metavar="NAME",
+                        help="the robot, its body and its start (biped.robots.registry): "
+                             + "; ".join(f"{r.name}: {r.about}" for r in ROBOTS.values())
+                             + " (default paper; h1 starts from its standing crouch H1_CROUCH, not --config's "
+                               "angles, unless --set gives them)")
+    parser.add_argument("--limits", default=None, metavar="NAME",
+                        help=f"{limits_text}, a preset of biped.analysis.limits (default the robot's: "
+                             + ", ".join(f"{r.limits} for {r.name}" for r in ROBOTS.values())
+                             + "; paper_scale: two H1 legs' motors on this project's body; h1: the Unitree H1's own)")
+
+
+def robot_and_limits(args):
+    """The :class:`biped.robots.registry.Robot` of ``--robot`` and the preset name of ``--limits`` (the
+    robot's own when not given); a UsageError naming the known robots for an unknown one."""
+    from ..robots.registry import robot
+
+    try:
+        chosen = robot(getattr(args, "robot", "paper"))
+    except ValueError as error:
+        raise UsageError(f"--{error}") from None
+    limits = getattr(args, "limits", None)
+    return chosen, chosen.limits if limits is None else limits
+
+
+def robot_line(chosen, limits: str) -> str:
+    """One line naming the robot and the limit preset the printed numbers belong to."""
+    return f"robot {chosen.name} ({chosen.about}), judged by the {limits} limits"
 
 
 def parse_assignment(text: str) -> tuple[str, object]:
@@ -81,9 +114,14 @@ def jump_parameters(args) -> Parameters:
     config = args.config if str(args.config).startswith("config") else f"config{args.config}"
     if config not in CONFIGURATIONS:
         raise UsageError(f"config: unknown configuration {args.config!r}; expected 1 or 2")
+    chosen, _ = robot_and_limits(args)
     changes = parse_assignments(args.set)
     try:
-        return Parameters.configuration(config, **changes)
+        if chosen.name == "paper":
+            return Parameters.configuration(config, **changes)
+        from ..robots.registry import robot_parameters
+
+        return robot_parameters(chosen.name, Parameters.configuration(config), **changes)
     except ValueError as error:
         raise UsageError(str(error)) from None
 
@@ -124,10 +162,11 @@ def landing_plan(args):
 
 
 def jump_limits(args):
+    """The :class:`biped.analysis.limits.CheckLimits` of ``--limits`` (default the robot's preset)."""
     from ..analysis.limits import preset
 
     try:
-        return preset(getattr(args, "limits", "paper_scale"))
+        return preset(robot_and_limits(args)[1])
     except ValueError as error:
         raise UsageError(f"--{error}") from None
 
@@ -168,7 +207,9 @@ def run_jump(args) -> int:
         except OutputError as error:
             raise UsageError(f"--output: {error}") from None
     trajectory = simulate(params, args.formulation, landing=plan)
-    record = jump_record(trajectory, limits)
+    chosen, limits_name = robot_and_limits(args)
+    record = {**jump_record(trajectory, limits), "robot": chosen.name}
+    print(robot_line(chosen, limits_name))
     print(format_outcomes(record))
     print(format_checks(record, params.total_mass * params.g))
     if folder is not None:
