@@ -153,7 +153,7 @@ def test_the_starts_are_printed_with_the_best_and_how_many_reached_it(capsys, ca
     canned.answers = [type(best)(**{**best.__dict__, "solver": {**best.solver, "starts": starts, "start": "s1",
                                                                 "agree": 2}})]
     assert main(["optimal", "--starts", "3", "--processes", "2", "--landing-grf", "2.5"]) == 0
-    assert canned.options == {"starts": 3, "processes": 2}
+    assert canned.options == {"starts": 3, "processes": 2, "start_travel": None}  # the paper: no stages
     assert canned.asked[0].margins.landing_grf == 2.5 and canned.asked[0].margins.fraction == bound.ROBUST.fraction
     text = capsys.readouterr().out
     assert "start 2 (s2): travel 1.600000 m, 102 iterations, Solve_Succeeded" in text
@@ -183,3 +183,40 @@ def test_a_real_solve_of_a_coarse_mesh(tmp_path):
     assert data["s"].shape == (4 + 4 + 5 + 3, 6) and data["iterations"] > 0
     records = json.loads(str(data["solver"]))["starts"]
     assert len(records) == 3 and max(r["travel"] for r in records if r["converged"]) == data["travel"]
+
+
+def test_the_h1s_bound_is_asked_of_its_own_body_limits_and_start(capsys, monkeypatch):
+    """``--robot h1``: the lumped H1's Parameters, its h1 limits, margins a quarter of its sole, and the
+    staged start from its crouch (biped.robots.optimal)."""
+    from biped.analysis.limits import PRESETS
+    from biped.robots.registry import H1_CROUCH
+
+    seen = {}
+
+    def solve_bound(params, stages, guess, **options):
+        seen.update(params=params, stages=stages, guess=guess, options=options)
+        return [_solution(0.2)]
+
+    monkeypatch.setattr(bound, "solve_bound", solve_bound)
+    monkeypatch.setattr(command, "violation", lambda params, problem, solution: 3e-9)
+    monkeypatch.setattr(command, "check", lambda params, problem, solution: {"ok": True})
+    assert main(["optimal", "--robot", "h1", "--nodes", "4,4,5"]) == 0
+    text = capsys.readouterr().out
+    assert text.startswith("robot h1, judged by the h1 limits\n") and "from the H1's crouch" in text
+    p = seen["params"]
+    assert p.total_mass == pytest.approx(51.437, abs=1e-9) and (p.heel, p.toe) == pytest.approx((0.035, 0.14))
+    (problem,) = seen["stages"]
+    assert problem.limits == PRESETS["h1"] and problem.nodes == (4, 4, 5)
+    assert problem.margins.zmp == pytest.approx(0.175 / 4) and problem.rest_offset == pytest.approx(0.175 / 4)
+    assert seen["options"]["start_travel"] == 0.1 and seen["guess"].label == "h1_crouch"
+    assert np.allclose(seen["guess"].s[:, 3:], H1_CROUCH)
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--robot", "nope"], "--robot: unknown robot 'nope'; expected one of paper, h1"),
+    (["--robot", "h1", "--starts", "2"], "--starts: the fixed starts are the paper's body's; --robot h1 has one start"),
+])
+def test_a_bad_robot_is_refused_before_the_solve(capsys, no_solve, argv, message):
+    assert main(["optimal", *argv]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and message in err[0], err

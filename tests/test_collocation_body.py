@@ -91,3 +91,21 @@ def test_the_paper_body_keeps_its_expressions():
     m0, m1, m2, m3 = p.masses
     old = (m0 * s[0] + m1 * x1 + m2 * x2 + m3 * x3) / p.total_mass
     assert str(old) == str(dynamics.com_x([s[i] for i in range(6)], p, casadi.sin, casadi.cos))
+
+
+def test_the_posture_guess_stands_on_its_sole_and_carries_the_foot(h1_params):
+    from biped.analysis.collocation.guess import posture_guess
+    from biped.engine.trajectory import FLIGHT, LANDING, STANCE
+    from biped.robots.registry import H1_CROUCH
+
+    g = posture_guess(h1_params, H1_CROUCH, travel=0.1, durations=(0.4, 0.3, 0.6), samples=10)
+    assert g.durations() == pytest.approx((0.4, 0.3, 0.6))
+    fx, fy = dynamics.foot_centre_offset(h1_params)
+    for code, x in ((STANCE, 0.0), (LANDING, 0.1)):
+        rows = g.s[g.phase == code]
+        heights = np.array([dynamics.point_heights(r, h1_params, np.sin, np.cos)[:2] for r in rows])
+        assert np.max(np.abs(heights)) < 1e-15 and np.allclose(rows[:, 0] - fx, x, atol=1e-15)
+        f = g.force[g.phase == code]
+        assert np.allclose(f[:, 2] + fx * f[:, 1] - fy * f[:, 0], 0.0, atol=1e-12)  # at the sole's centre
+    flight = g.s[g.phase == FLIGHT]
+    assert np.all(flight[:-1, 1] > fy) and flight[-1, 1] == pytest.approx(fy, abs=1e-15)

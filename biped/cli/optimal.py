@@ -1,10 +1,11 @@
-"""The ``optimal`` command: ``python -m biped optimal [--distance D] [--limits NAME] [--no-robust]
+"""The ``optimal`` command: ``python -m biped optimal [--robot NAME] [--distance D] [--limits NAME] [--no-robust]
 [--nodes NS,NF,NL] [--starts N] [--processes P] [--landing-grf MG] [--out F.npz]``.
 
 The optimal jump by direct collocation, as notebook 9 computes it (:mod:`biped.analysis.collocation.bound`):
 the farthest jump from the safe 0.50 m jump, or with ``--distance`` the least effort for that foot travel,
 solved from the farthest; ``--starts N``: the farthest jump is the best of the first N fixed starts
-(:mod:`biped.analysis.collocation.starts`), each start's travel, iterations and status printed. Prints the
+(:mod:`biped.analysis.collocation.starts`), each start's travel, iterations and status printed; ``--robot h1``:
+the lumped Unitree H1's bound under its own limits, from its crouch (:mod:`biped.robots.optimal`). Prints the
 solver's status and the jump; ``--out`` writes the solution's arrays
 and the solver's status as one ``.npz``, whole or not at all. Every value is checked before the solve.
 Exit status: 0 solved, 3 not converged (or the distance out of reach), 2 a bad value, 1 a failed write.
@@ -48,8 +49,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--distance", metavar="D",
                         help="foot travel, m: the least-effort jump of that travel (solved from the farthest "
                              "jump, as notebook 9 does); omitted: the farthest jump")
-    parser.add_argument("--limits", default="paper_scale", metavar="NAME",
-                        help="the limit preset (biped.analysis.limits; default paper_scale)")
+    parser.add_argument("--robot", default="paper", metavar="NAME",
+                        help="the robot (biped.robots.registry): paper (this project's body, default) or h1 (the "
+                             "Unitree H1 of MuJoCo Menagerie, lumped; solved in stages from its crouch)")
+    parser.add_argument("--limits", default=None, metavar="NAME",
+                        help="the limit preset (biped.analysis.limits; default the robot's own: paper_scale, h1)")
     parser.add_argument("--robust", action=argparse.BooleanOptionalAction, default=True,
                         help="the margins a perturbed robot's feedback needs (ROBUST) and a rest with the CoM "
                              "within 5 cm of the foot centre, as notebook 9 (default); --no-robust: the checks' "
@@ -140,20 +144,25 @@ def parse_out(text) -> Path | None:
 def parse_problems(args):
     """The problems to solve (:func:`biped.analysis.collocation.bound.problems`) from the options, each
     checked against the robot (a margin the preset leaves no room for is refused before the solve)."""
-    from ..analysis.collocation.bound import CONFIG, problems
     from ..analysis.collocation.transcription import bounds
     from ..analysis.limits import preset
-    from ..model.parameters import Parameters
+    from ..robots import optimal
+    from ..robots.registry import robot
 
     distance = parse_distance(args.distance)
+    try:
+        name = robot(args.robot).name
+    except ValueError as error:
+        raise UsageError(f"--{error}") from None
+    args.limits = robot(name).limits if args.limits is None else args.limits
     try:
         limits = preset(args.limits)
     except ValueError as error:
         raise UsageError(f"--{error}") from None
     nodes = parse_nodes(args.nodes)
     landing_grf = parse_landing_grf(args.landing_grf)
-    params = Parameters.configuration(CONFIG)
-    stages = problems(distance, limits=limits, robust=args.robust, nodes=nodes, landing_grf=landing_grf)
+    params = optimal.parameters(name)
+    stages = optimal.problems(name, distance, limits=limits, robust=args.robust, nodes=nodes, landing_grf=landing_grf)
     for problem in stages:
         try:
             bounds(params, problem)
@@ -164,16 +173,19 @@ def parse_problems(args):
 
 
 def run_optimal(args) -> int:
-    from ..analysis.collocation.bound import safe_guess, solve_bound
+    from ..robots import optimal
 
     params, stages = parse_problems(args)
     starts = parse_count(args.starts, "starts", MAX_STARTS)
+    if args.robot != "paper" and starts not in (None, 1):
+        raise UsageError(f"--starts: the fixed starts are the paper's body's; --robot {args.robot} has one start")
     processes = parse_count(args.processes, "processes")
     out = parse_out(args.out)
-    source = "the safe 0.50 m jump" if starts == 1 else f"the best of {starts} starts"
+    source = optimal.start(args.robot)[2] if starts in (None, 1) else f"the best of {starts} starts"
+    print(f"robot {args.robot}, judged by the {args.limits} limits", flush=True)
     print(f"solving {describe(stages[-1])} on a {'/'.join(map(str, stages[0].nodes))} mesh from {source}",
           flush=True)
-    solutions = solve_bound(params, stages, safe_guess(), starts=starts, processes=processes)
+    solutions = optimal.solve(args.robot, stages, starts=starts or 1, processes=processes)
     if starts > 1:
         print(format_starts(solutions[0].solver))
     violations = []

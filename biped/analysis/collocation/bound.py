@@ -70,14 +70,17 @@ def start_guesses(count: int) -> list[Guess]:
 
 
 def solve_bound(params: Parameters, stages: list[Problem], guess: Guess, starts: int = 1,
-                processes: int | None = None) -> list[Solution]:
+                processes: int | None = None, start_travel: float | None = None) -> list[Solution]:
     """Each problem of ``stages`` (from :func:`problems`) solved as notebook 9 solves it: the first from
     ``guess``, the next from the one before (:func:`~biped.analysis.collocation.solve.solve_staged`
     directly, one restart from the last iterate). With ``starts`` > 1 the first is the best of the first
     ``starts`` fixed starts instead (:func:`~biped.analysis.collocation.starts.solve_starts` in
     ``processes`` processes; ``guess`` is not used), its solver record listing every start. A
     least-effort distance beyond a converged farthest jump's travel is not solved (it cannot be met):
-    the list then ends early."""
+    the list then ends early. ``start_travel`` (m): the first problem is solved in stages from ``guess``,
+    the least effort for that travel within wide limits, then within the problem's, then the problem
+    (:func:`~biped.analysis.collocation.solve.stage_plan`), for a guess that is no motion of the robot
+    (:func:`~biped.analysis.collocation.guess.posture_guess`); None: directly, as from the safe jump."""
     solutions = []
     if starts != 1:
         from .starts import solve_starts
@@ -90,5 +93,6 @@ def solve_bound(params: Parameters, stages: list[Problem], guess: Guess, starts:
             if problem.objective == "effort" and before.converged and before.travel < problem.travel:
                 break
             guess = guess_from_solution(before)
-        solutions.append(solve_staged(params, problem, guess, start_travel=None, restarts=1))
+        solutions.append(solve_staged(params, problem, guess, start_travel=None if solutions else start_travel,
+                                      restarts=1))
     return solutions

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ...engine.trajectory import LANDING, STANCE, Trajectory
+from ...engine.trajectory import FLIGHT, LANDING, STANCE, Trajectory
 from ..inverse_dynamics import joint_loads
 from .dynamics import S_INDEX, foot_centre_offset
 from .problem import PHASE_CODES
@@ -93,3 +93,32 @@ def guess_from_solution(solution: Solution, label: str = "") -> Guess:
             force[sel, j] = np.interp(x["t"][sel], solution.t[idx], solution.force[idx, j])
     return Guess(t=x["t"], s=x["s"], s_d=x["s_d"], s_dd=x["s_dd"], torque=x["torque"], force=force,
                  phase=x["phase"], label=label)
+
+
+def posture_guess(params, theta, travel: float, durations=(0.4, 0.3, 0.6), hop: float = 0.05,
+                  samples: int = 40, label: str = "") -> Guess:
+    """A crude warm start for a robot without a jump of its own (the lumped H1): the posture ``theta``
+    (phi1, phi2, phi3, rad) held throughout, the foot flat with its sole's centre at the origin in the
+    stance, carried ``travel`` m forward along a parabola ``hop`` m high in the flight, set down at
+    x_L = ``travel`` for the landing; the ground carries the weight at the sole's centre in support, the
+    torques are zero. Not a motion (the flight does not fly): a start for a solve that begins within
+    wide limits (:func:`biped.analysis.collocation.solve.solve_staged`). ``durations``: s per phase,
+    ``samples`` per phase."""
+    fx, fy = foot_centre_offset(params)
+    times, phases, offset = [], [], 0.0
+    for code, duration in zip(PHASE_CODES, durations):
+        times.append(offset + duration * np.arange(0 if code == STANCE else 1, samples + 1) / samples)
+        phases.append(np.full(len(times[-1]), code, dtype=np.int8))
+        offset += duration
+    t, phase = np.concatenate(times), np.concatenate(phases)
+    s = np.tile([fx, fy, 0.0, *theta], (len(t), 1))
+    flight = phase == FLIGHT
+    u = (t[flight] - durations[0]) / durations[1]
+    s[flight, 0] += travel * u
+    s[flight, 1] += 4 * hop * u * (1 - u)
+    s[phase == LANDING, 0] += travel
+    weight = params.total_mass * params.g
+    force = np.zeros((len(t), 3))
+    force[~flight] = (0.0, weight, -fx * weight)  # the weight at the sole's centre, about the foot's CoM
+    return Guess(t=t, s=s, s_d=np.gradient(s, t, axis=0), s_dd=np.zeros_like(s), torque=np.zeros((len(t), 3)),
+                 force=force, phase=phase, label=label)

@@ -1,0 +1,66 @@
+"""The optimal jump of a robot of :mod:`biped.robots.registry` (``python -m biped optimal --robot NAME``):
+its problems, with the design margins fitted to its sole, and its start.
+
+``paper``: notebook 9's bound unchanged (:mod:`biped.analysis.collocation.bound`: from the safe 0.50 m jump,
+the :data:`~biped.analysis.collocation.problem.ROBUST` margins, the rest within 0.05 m of the sole's centre).
+
+``h1``: the lumped Unitree H1 has no jump of its own to start from (none of the designer's passes its
+checks, docs/robots.md), so its bound starts from :data:`~biped.robots.registry.H1_CROUCH` held still
+(:func:`~biped.analysis.collocation.guess.posture_guess`) and is solved in stages: the least effort for
+:data:`H1_START_TRAVEL` within wide limits, then within the robot's, then the farthest jump. Its robust
+design keeps the ZMP a quarter of the sole inside its ends and the rest within a quarter of the sole of its
+centre, as the paper's body's 0.05 m of its 0.2 m sole.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+from ..analysis.collocation import bound
+from ..analysis.collocation.guess import Guess, posture_guess
+from ..analysis.collocation.problem import Problem
+from ..analysis.limits import CheckLimits, preset
+from ..model.kinematics import sole_length
+from ..model.parameters import Parameters
+from .registry import H1_CROUCH, robot, robot_parameters
+
+#: m, the H1's first stages solve the least effort for this travel (module docstring).
+H1_START_TRAVEL = 0.1
+
+
+def parameters(name: str) -> Parameters:
+    """The robot whose bound is solved: configuration 1's Parameters with robot ``name``'s body."""
+    return robot_parameters(name, Parameters.configuration(bound.CONFIG))
+
+
+def problems(name: str, distance: float | None = None, limits: CheckLimits | None = None, robust: bool = True,
+             nodes: tuple | None = None, landing_grf: float | None = None) -> list[Problem]:
+    """:func:`biped.analysis.collocation.bound.problems` for robot ``name`` (``limits`` None: its own
+    preset); for a robot other than the paper's, the robust ZMP margin and rest offset are a quarter of its
+    sole (module docstring)."""
+    limits = preset(robot(name).limits) if limits is None else limits
+    stages = bound.problems(distance, limits=limits, robust=robust, nodes=nodes, landing_grf=landing_grf)
+    if name == "paper" or not robust:
+        return stages
+    quarter = sole_length(parameters(name)) / 4
+    return [replace(p, margins=replace(p.margins, zmp=quarter), rest_offset=quarter) for p in stages]
+
+
+def start(name: str) -> tuple[Guess, float | None, str]:
+    """Robot ``name``'s start: (the guess, the travel of its first stages or None, a label)."""
+    robot(name)
+    if name == "paper":
+        return bound.safe_guess(), None, "the safe 0.50 m jump"
+    guess = posture_guess(parameters(name), H1_CROUCH, H1_START_TRAVEL, label="h1_crouch")
+    return guess, H1_START_TRAVEL, f"the H1's crouch, in stages from {H1_START_TRAVEL:g} m"
+
+
+def solve(name: str, stages: list[Problem], starts: int = 1, processes: int | None = None):
+    """The bound of robot ``name``: :func:`biped.analysis.collocation.bound.solve_bound` from
+    :func:`start`. The multi-start's fixed starts are the paper's (perturbations of its safe jump): for
+    another robot ``starts`` must be 1 (ValueError)."""
+    guess, start_travel, _ = start(name)
+    if name != "paper" and starts != 1:
+        raise ValueError(f"starts: {starts!r}: the fixed starts are the paper's body's; robot {name!r} has one start")
+    return bound.solve_bound(parameters(name), stages, guess, starts=starts, processes=processes,
+                             start_travel=start_travel)
