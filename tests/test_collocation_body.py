@@ -109,3 +109,25 @@ def test_the_posture_guess_stands_on_its_sole_and_carries_the_foot(h1_params):
         assert np.allclose(f[:, 2] + fx * f[:, 1] - fy * f[:, 0], 0.0, atol=1e-12)  # at the sole's centre
     flight = g.s[g.phase == FLIGHT]
     assert np.all(flight[:-1, 1] > fy) and flight[-1, 1] == pytest.approx(fy, abs=1e-15)
+
+
+@pytest.mark.slow
+def test_the_h1s_bound_converges_from_its_crouch_within_its_own_limits(h1_params):
+    """The lumped H1's farthest jump under its h1 limits (checks' margins), on the coarse mesh: from the
+    crouch in stages, converged, every constraint held, the ankle angle inside the H1's range, and far
+    short of the paper's body (which jumps over 1.6 m with the same motors at 29 kg)."""
+    from biped.analysis.collocation.reading import active_constraints, trajectory
+    from biped.analysis.collocation.transcription import constraint_violation
+    from biped.model.samples import ankle_angle
+    from biped.robots import optimal
+
+    (problem,) = optimal.problems("h1", robust=False, nodes=optimal.H1_COARSE)
+    (solution,) = optimal.solve("h1", [problem])
+    assert solution.converged and solution.solver["coarse"]["converged"]
+    assert constraint_violation(h1_params, problem, solution) < 1e-7
+    assert 0.05 < solution.travel < 0.5
+    r = trajectory(solution, optimal.parameters("h1"))
+    angle = ankle_angle(r.q)
+    lim = PRESETS["h1"]
+    assert lim.ankle_min - 1e-6 <= angle.min() and angle.max() <= lim.ankle_max + 1e-6
+    assert "ankle torque" in active_constraints(solution, h1_params, problem)

@@ -6,8 +6,10 @@ the :data:`~biped.analysis.collocation.problem.ROBUST` margins, the rest within 
 
 ``h1``: the lumped Unitree H1 has no jump of its own to start from (none of the designer's passes its
 checks, docs/robots.md), so its bound starts from :data:`~biped.robots.registry.H1_CROUCH` held still
-(:func:`~biped.analysis.collocation.guess.posture_guess`) and is solved in stages: the least effort for
-:data:`H1_START_TRAVEL` within wide limits, then within the robot's, then the farthest jump. Its robust
+(:func:`~biped.analysis.collocation.guess.posture_guess`) and is solved first on the coarse mesh
+:data:`H1_COARSE`, in stages (the least effort for :data:`H1_START_TRAVEL` within wide limits, then within
+the robot's, then the farthest jump), and then on the problem's own mesh from that answer: from the
+posture, the stages on the full mesh take IPOPT thousands of iterations or end infeasible. Its robust
 design keeps the ZMP a quarter of the sole inside its ends and the rest within a quarter of the sole of its
 centre, as the paper's body's 0.05 m of its 0.2 m sole.
 """
@@ -17,7 +19,7 @@ from __future__ import annotations
 from dataclasses import replace
 
 from ..analysis.collocation import bound
-from ..analysis.collocation.guess import Guess, posture_guess
+from ..analysis.collocation.guess import Guess, guess_from_solution, posture_guess
 from ..analysis.collocation.problem import Problem
 from ..analysis.limits import CheckLimits, preset
 from ..model.kinematics import sole_length
@@ -26,6 +28,9 @@ from .registry import H1_CROUCH, robot, robot_parameters
 
 #: m, the H1's first stages solve the least effort for this travel (module docstring).
 H1_START_TRAVEL = 0.1
+
+#: intervals per phase (stance, flight, landing) of the H1's first, coarse solve (module docstring).
+H1_COARSE = (6, 5, 6)
 
 
 def parameters(name: str) -> Parameters:
@@ -57,10 +62,21 @@ def start(name: str) -> tuple[Guess, float | None, str]:
 
 def solve(name: str, stages: list[Problem], starts: int = 1, processes: int | None = None):
     """The bound of robot ``name``: :func:`biped.analysis.collocation.bound.solve_bound` from
-    :func:`start`. The multi-start's fixed starts are the paper's (perturbations of its safe jump): for
-    another robot ``starts`` must be 1 (ValueError)."""
+    :func:`start`; for a robot other than the paper's, first on :data:`H1_COARSE` in stages, then
+    ``stages`` from that answer, whose solver record the first solution keeps as ``coarse`` (a coarse
+    solve that does not converge: the stages on the full mesh from the posture). The multi-start's fixed
+    starts are the paper's (perturbations of its safe jump): for another robot ``starts`` must be 1
+    (ValueError)."""
     guess, start_travel, _ = start(name)
-    if name != "paper" and starts != 1:
+    params = parameters(name)
+    if name == "paper":
+        return bound.solve_bound(params, stages, guess, starts=starts, processes=processes)
+    if starts != 1:
         raise ValueError(f"starts: {starts!r}: the fixed starts are the paper's body's; robot {name!r} has one start")
-    return bound.solve_bound(parameters(name), stages, guess, starts=starts, processes=processes,
-                             start_travel=start_travel)
+    coarse = bound.solve_bound(params, [replace(stages[0], nodes=H1_COARSE)], guess, start_travel=start_travel)[0]
+    if not coarse.converged:  # the stages on the full mesh, from the posture
+        return bound.solve_bound(params, stages, guess, start_travel=start_travel)
+    solutions = bound.solve_bound(params, stages, guess_from_solution(coarse))
+    first = solutions[0]
+    solutions[0] = replace(first, solver={**first.solver, "coarse": coarse.solver})
+    return solutions
