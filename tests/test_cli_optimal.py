@@ -153,7 +153,7 @@ def test_the_starts_are_printed_with_the_best_and_how_many_reached_it(capsys, ca
     canned.answers = [type(best)(**{**best.__dict__, "solver": {**best.solver, "starts": starts, "start": "s1",
                                                                 "agree": 2}})]
     assert main(["optimal", "--starts", "3", "--processes", "2", "--landing-grf", "2.5"]) == 0
-    assert canned.options == {"starts": 3, "processes": 2, "start_travel": None}  # the paper: no stages
+    assert canned.options == {"starts": 3, "processes": 2}
     assert canned.asked[0].margins.landing_grf == 2.5 and canned.asked[0].margins.fraction == bound.ROBUST.fraction
     text = capsys.readouterr().out
     assert "start 2 (s2): travel 1.600000 m, 102 iterations, Solve_Succeeded" in text
@@ -191,10 +191,10 @@ def test_the_h1s_bound_is_asked_of_its_own_body_limits_and_start(capsys, monkeyp
     from biped.analysis.limits import PRESETS
     from biped.robots.registry import H1_CROUCH
 
-    seen = {}
+    calls = []
 
     def solve_bound(params, stages, guess, **options):
-        seen.update(params=params, stages=stages, guess=guess, options=options)
+        calls.append(dict(params=params, stages=stages, guess=guess, options=options))
         return [_solution(0.2)]
 
     monkeypatch.setattr(bound, "solve_bound", solve_bound)
@@ -203,13 +203,17 @@ def test_the_h1s_bound_is_asked_of_its_own_body_limits_and_start(capsys, monkeyp
     assert main(["optimal", "--robot", "h1", "--nodes", "4,4,5"]) == 0
     text = capsys.readouterr().out
     assert text.startswith("robot h1, judged by the h1 limits\n") and "from the H1's crouch" in text
-    p = seen["params"]
-    assert p.total_mass == pytest.approx(51.437, abs=1e-9) and (p.heel, p.toe) == pytest.approx((0.035, 0.14))
-    (problem,) = seen["stages"]
-    assert problem.limits == PRESETS["h1"] and problem.nodes == (4, 4, 5)
-    assert problem.margins.zmp == pytest.approx(0.175 / 4) and problem.rest_offset == pytest.approx(0.175 / 4)
-    assert seen["options"]["start_travel"] == 0.1 and seen["guess"].label == "h1_crouch"
-    assert np.allclose(seen["guess"].s[:, 3:], H1_CROUCH)
+    coarse, fine = calls  # first the coarse mesh in stages from the crouch, then the problem's from its answer
+    for call in calls:
+        p = call["params"]
+        assert p.total_mass == pytest.approx(51.437, abs=1e-9) and (p.heel, p.toe) == pytest.approx((0.035, 0.14))
+    (first,), (problem,) = coarse["stages"], fine["stages"]
+    assert first.nodes == (6, 5, 6) and problem.nodes == (4, 4, 5)
+    for p in (first, problem):
+        assert p.limits == PRESETS["h1"]
+        assert p.margins.zmp == pytest.approx(0.175 / 4) and p.rest_offset == pytest.approx(0.175 / 4)
+    assert coarse["options"]["start_travel"] == 0.1 and coarse["guess"].label == "h1_crouch"
+    assert np.allclose(coarse["guess"].s[:, 3:], H1_CROUCH) and "start_travel" not in fine["options"]
 
 
 @pytest.mark.parametrize("argv, message", [
