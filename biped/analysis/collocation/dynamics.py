@@ -107,7 +107,7 @@ def foot_centre_offset(params: Parameters) -> tuple[float, float]:
     return ax + fx, ay + fy
 
 
-def _plus(value, coefficient, factor):
+def plus_term(value, coefficient, factor):
     """value + coefficient * factor, or value itself where the coefficient is 0 (the paper's body: its
     expressions stay the ones its program was built with, term for term)."""
     return value if coefficient == 0 else value + coefficient * factor
@@ -118,8 +118,8 @@ def ankle_position(s, params: Parameters, sin, cos):
     turned by phi0 (the foot's CoM is the ankle in the paper's body)."""
     fx, fy = foot_offset(params)
     x0, y0, p0 = s[0], s[1], s[2]
-    ax = _plus(_plus(x0, -fx, cos(p0)), fy, sin(p0))
-    ay = _plus(_plus(y0, -fx, sin(p0)), -fy, cos(p0))
+    ax = plus_term(plus_term(x0, -fx, cos(p0)), fy, sin(p0))
+    ay = plus_term(plus_term(y0, -fx, sin(p0)), -fy, cos(p0))
     return ax, ay
 
 
@@ -131,8 +131,8 @@ def point_heights(s, params: Parameters, sin, cos):
     p0, p1, p2, p3 = s[2], s[3], s[4], s[5]
     _, ankle = ankle_position(s, params, sin, cos)
     h = params.ankle_height
-    toe = _plus(ankle + params.toe * sin(p0), -h, cos(p0))
-    heel = _plus(ankle - params.heel * sin(p0), -h, cos(p0))
+    toe = plus_term(ankle + params.toe * sin(p0), -h, cos(p0))
+    heel = plus_term(ankle - params.heel * sin(p0), -h, cos(p0))
     knee = ankle + l1 * sin(p1)
     hip = knee + l2 * sin(p2)
     return [toe, heel, ankle, knee, hip, hip + l3 * sin(p3)]
@@ -147,7 +147,7 @@ def com_x(s, params: Parameters, sin, cos):
     ankle, _ = ankle_position(s, params, sin, cos)
     c1, c2, c3 = params.com1 * l1, params.com2 * l2, params.com3 * l3
     e1, e2, e3 = params.perp1, params.perp2, params.perp3
-    x1 = _plus(ankle + c1 * cos(p1), -e1, sin(p1))
-    x2 = _plus(_plus(x1 + (l1 - c1) * cos(p1) + c2 * cos(p2), e1, sin(p1)), -e2, sin(p2))
-    x3 = _plus(_plus(x2 + (l2 - c2) * cos(p2) + c3 * cos(p3), e2, sin(p2)), -e3, sin(p3))
+    x1 = plus_term(ankle + c1 * cos(p1), -e1, sin(p1))
+    x2 = plus_term(plus_term(x1 + (l1 - c1) * cos(p1) + c2 * cos(p2), e1, sin(p1)), -e2, sin(p2))
+    x3 = plus_term(plus_term(x2 + (l2 - c2) * cos(p2) + c3 * cos(p3), e2, sin(p2)), -e3, sin(p3))
     return com_sum((x0, x1, x2, x3), params)

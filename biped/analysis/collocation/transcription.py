@@ -29,7 +29,7 @@ from ...engine.trajectory import FLIGHT
 from ...model.kinematics import sole_length
 from ...model.parameters import Parameters
 from ..inverse_dynamics import JOINTS
-from .dynamics import _plus, com_x, flexion, foot_centre_offset, generalised_force, joint_rates, lagrange_with, point_heights
+from .dynamics import plus_term, com_x, flexion, foot_centre_offset, generalised_force, joint_rates, lagrange_with, point_heights
 from .guess import Guess
 from .interpolation import position_weights, quadratic, velocity_weights
 from .problem import EFFORT_WEIGHT, PHASE_CODES, PHASES, Problem
@@ -221,7 +221,7 @@ class Transcription:
                 self.within(0.0 if i < 3 else self.problem.margins.length, y, INF)
         if support and f is not None:
             # the ground's moment about the sole's centre (f[2] is about the foot's CoM, b.foot from that centre)
-            centre = _plus(_plus(f[2], b.foot[0], f[1]), -b.foot[1], f[0])
+            centre = plus_term(plus_term(f[2], b.foot[0], f[1]), -b.foot[1], f[0])
             for ratio, side in ((keep * b.mu, f[0]), (b.half_foot, centre)):  # the friction cone, the ZMP in the sole
                 self.within(0, ratio * f[1] + side, INF)
                 self.within(0, ratio * f[1] - side, INF)
@@ -349,11 +349,11 @@ class Transcription:
             self.within(0, A[1, 0], INF)
             self.within(0, A[1, n], INF)
             fx, fy = self.bounds.foot  # the foot's CoM from the sole's centre
-            self.equal(1e3 * _plus(S[1, n], -fy, 1.0))  # scaled: the checks allow 1e-9 m below the ground
+            self.equal(1e3 * plus_term(S[1, n], -fy, 1.0))  # scaled: the checks allow 1e-9 m below the ground
             self.equal(S[2, n])  # (phi0'' = 0 keeps phi0 = 0 only to the tolerance)
             self.equal(V[2, n])  # touchdown: flat (phi0 = 0 throughout) on the ground, at rest
             self.equal(1e3 * V[:2, n])
-            self.equal(_plus(S[0, n], -fx, 1.0) - self.travel)  # x_L: the sole's centre
+            self.equal(plus_term(S[0, n], -fx, 1.0) - self.travel)  # x_L: the sole's centre
         load = problem.margins.support
         if name != "flight" and load > 0:  # the foot loaded, but where it unloads and loads
             first, last = (0, n - 1) if name == "stance" else (1, n)
