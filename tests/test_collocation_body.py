@@ -131,3 +131,14 @@ def test_the_h1s_bound_converges_from_its_crouch_within_its_own_limits(h1_params
     lim = PRESETS["h1"]
     assert lim.ankle_min - 1e-6 <= angle.min() and angle.max() <= lim.ankle_max + 1e-6
     assert "ankle torque" in active_constraints(solution, h1_params, problem)
+
+
+def test_the_rest_torso_is_two_rows_and_the_papers_key_is_unchanged():
+    from biped.analysis.collocation.transcription import Transcription
+
+    with pytest.raises(ValueError, match="rest_torso"):
+        Problem(rest_torso=2.0)
+    assert "rest_torso" not in Problem().as_dict() and Problem(rest_torso=0.3).as_dict()["rest_torso"] == 0.3
+    small = {"nodes": (2, 2, 2)}
+    rows = [Transcription(Parameters(), Problem(**small, **extra)).opti.ng for extra in ({}, {"rest_torso": 0.3})]
+    assert rows[1] == rows[0] + 2

@@ -109,7 +109,7 @@ def judge(world, run, plan_start: float = 0.0) -> H1Landing:
         raise ValueError(f"run: ends at {run.t[-1]:.3f} s, before the plan's start {plan_start} s")
     touchdown = touchdown_index(run, start)
     end = len(run.t) if touchdown is None else int(np.searchsorted(run.t, run.t[touchdown] + STAND_TIME - 1e-9)) + 1
-    torso_error = run.q[:, PHI[3]] - run.planned_torso
+    torso_error = np.remainder(run.q[:, PHI[3]] - run.planned_torso + np.pi, 2 * np.pi) - np.pi  # in [-pi, pi)
     why, fall = None, None
     for k in range(start, min(end, len(run.t))):
         why = _broken(world, run, k, torso_error[k])

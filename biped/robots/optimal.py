@@ -42,7 +42,8 @@ def problems(name: str, distance: float | None = None, limits: CheckLimits | Non
              nodes: tuple | None = None, landing_grf: float | None = None) -> list[Problem]:
     """:func:`biped.analysis.collocation.bound.problems` for robot ``name`` (``limits`` None: its own
     preset); for a robot other than the paper's, the robust ZMP margin and rest offset are a quarter of its
-    sole (module docstring)."""
+    sole (module docstring). The torso is free at rest (``rest_torso`` None): the H1's farthest jump then
+    ends its landing with the torso lying back (docs/robots.md)."""
     limits = preset(robot(name).limits) if limits is None else limits
     stages = bound.problems(distance, limits=limits, robust=robust, nodes=nodes, landing_grf=landing_grf)
     if name == "paper" or not robust:

@@ -169,6 +169,9 @@ class Problem:
         the foot centre (None: the start at rest anywhere over the foot, with the ZMP margin). A jump
         that maximises travel otherwise starts with its CoM over the toe and ends with it over the heel,
         at the ZMP margin from the foot's ends, where no robot stands (docs/optimal.md).
+    rest_torso : rad, the torso within this of upright (phi3 = pi/2) where the jump starts and where the
+        landing ends (None: anywhere its hip's range lets it; a robot whose hip extends to -pi/2, the H1's,
+        then ends its landing with the torso lying back).
     durations : ((min, max) s) per phase.
     tol : IPOPT's tolerance; max_iter its iteration limit.
     """
@@ -185,6 +188,7 @@ class Problem:
     flight_force: float = 0.02
     contact_points: tuple = (0.875, 0.95, 0.99)
     rest_offset: float | None = None
+    rest_torso: float | None = None
     durations: tuple = ((0.1, 0.5), (0.1, 1.0), (0.3, 1.5))
     tol: float = 1e-6
     max_iter: int = 1500
@@ -212,6 +216,9 @@ class Problem:
         if self.rest_offset is not None and not (isinstance(self.rest_offset, (int, float))
                                                  and math.isfinite(self.rest_offset) and self.rest_offset >= 0):
             raise ValueError(f"rest_offset: {self.rest_offset!r} must be None or a distance >= 0, m")
+        if self.rest_torso is not None and not (isinstance(self.rest_torso, (int, float))
+                                                and math.isfinite(self.rest_torso) and 0 <= self.rest_torso < math.pi / 2):
+            raise ValueError(f"rest_torso: {self.rest_torso!r} must be None or an angle in [0, pi/2), rad")
         if len(self.durations) != 3 or any(not (0 < lo < hi) for lo, hi in self.durations):
             raise ValueError(f"durations: {self.durations!r} must be three (min, max) with 0 < min < max")
         if not self.tol > 0 or not (isinstance(self.max_iter, int) and self.max_iter > 0):
@@ -230,5 +237,6 @@ class Problem:
                 "support_points": list(self.support_points), "linear_torque": self.linear_torque,
                 "flight_force": self.flight_force, "contact_points": list(self.contact_points),
                 "rest_offset": self.rest_offset, "durations": [list(d) for d in self.durations],
-                "tol": self.tol, "max_iter": self.max_iter}
+                "tol": self.tol, "max_iter": self.max_iter,
+                **({} if self.rest_torso is None else {"rest_torso": self.rest_torso})}
 

@@ -343,6 +343,8 @@ class Transcription:
             self.within(-stand, cx, stand)  # it stands there
             if problem.rest_offset is not None:  # static: the force is the weight, no step when it starts
                 self.equal(A[3:, 0])
+            if problem.rest_torso is not None:  # upright
+                self.within(np.pi / 2 - problem.rest_torso, S[5, 0], np.pi / 2 + problem.rest_torso)
         if name == "flight":
             # the foot leaves and reaches the ground at rest: y0 ~ y0'' (t - t_c)^2 / 2 there, so y0'' >= 0
             # keeps it above the ground between the points
@@ -366,6 +368,8 @@ class Transcription:
             if problem.rest_offset is not None:  # standing at the end: the CoM near the foot centre
                 cx = com_x(S[:, n], self.params, self.ca.sin, self.ca.cos) - self.travel
                 self.within(-problem.rest_offset, cx, problem.rest_offset)
+            if problem.rest_torso is not None:  # upright
+                self.within(np.pi / 2 - problem.rest_torso, S[5, n], np.pi / 2 + problem.rest_torso)
 
     # -- the initial point -------------------------------------------------------------------------------
     def start(self, guess: Guess) -> None:
