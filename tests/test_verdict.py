@@ -89,3 +89,23 @@ def test_no_trials_verdict_flips_on_the_plan_perturbed_by_1e_6(landing_jump):
         assert r["marginal"] is False
         assert (r["perturbed_plan"]["stands"], r["perturbed_plan"]["safe"]) == (r["stands"], r["safe"])
     assert cp.count_standing(records) == sum(r["stands"] for r in records)
+
+
+def test_the_support_margin_is_measured_from_the_soles_centre_of_a_general_body():
+    """The lumped H1's sole reaches 0.035 m behind and 0.14 m ahead of its ankle: the margin is half its
+    0.175 m less the CoM's distance from the sole's centre, not from the foot's CoM."""
+    from types import SimpleNamespace
+
+    from biped.analysis.collocation.dynamics import foot_centre_offset
+    from biped.mujoco.verdict import support_margin
+    from biped.robots.registry import robot_parameters
+
+    p = robot_parameters("h1")
+    fx, _ = foot_centre_offset(p)
+    for d in (-0.05, 0.0, 0.03, 0.1):
+        q = np.zeros((1, 12))
+        q[0, 0] = 0.3 + fx  # the foot's CoM with the sole centred at x = 0.3
+        run = SimpleNamespace(params=p, q=q, com=np.array([[0.3 + d, 0.8]]))
+        assert support_margin(run, 0) == pytest.approx((p.heel + p.toe) / 2 - abs(d), abs=1e-12)
+    paper = SimpleNamespace(params=Parameters(), q=np.zeros((1, 12)), com=np.array([[0.04, 0.8]]))
+    assert support_margin(paper, 0) == Parameters().l0 / 2 - 0.04

@@ -16,6 +16,7 @@ import numpy as np
 from ..analysis.checks import averaged_peak
 from ..analysis.inverse_dynamics import JOINTS
 from ..analysis.limits import CheckLimits
+from ..model.kinematics import foot_offset, sole_length, stance_ankle
 from .sim import Replay
 
 #: The robot has fallen once its torso has pitched this far from the torso angle the controller was
@@ -122,8 +123,8 @@ def judge(run: Replay, touchdown: int | None) -> Landing:
     """The verdict on ``run`` from its ``touchdown`` sample (None: it never touched down).
 
     It stands when it never :func:`fallen` after touchdown, did not blow up, reached its plan's end (the
-    hold), and at the end the foot touches the floor, the CoM's x lies over the foot (within l0 / 2 of
-    the ankle) and the CoM moves slower than :data:`REST_SPEED`.
+    hold), and at the end the foot touches the floor, the CoM's x lies over the sole (:func:`support_margin`
+    >= 0) and the CoM moves slower than :data:`REST_SPEED`.
     """
     down = fallen(run)
     after = np.flatnonzero(down[touchdown:]) if touchdown is not None else np.array([], int)
@@ -131,11 +132,21 @@ def judge(run: Replay, touchdown: int | None) -> Landing:
     if len(run.t) == 0:
         return Landing(run=run, touchdown=touchdown, fall=fall, stands=False)
     end = len(run.t) - 1
-    over_foot = abs(run.com[end, 0] - run.q[end, 0]) <= run.params.l0 / 2
+    over_foot = support_margin(run, end) >= 0
     at_rest = float(np.linalg.norm(run.com_velocity[end])) < REST_SPEED
     stands = (touchdown is not None and fall is None and run.diverged_at is None and run.held
               and bool(run.foot_contact[end]) and over_foot and at_rest)
     return Landing(run=run, touchdown=touchdown, fall=fall, stands=bool(stands))
+
+
+def support_margin(run: Replay, k: int) -> float:
+    """m, the CoM's distance inside the sole's nearer end at sample ``k``, the foot flat: half the sole
+    (heel + toe) less |x_com - x_sole centre|, the sole's centre the foot's CoM x less its offset from it
+    (:func:`~biped.model.kinematics.stance_ankle` + :func:`~biped.model.kinematics.foot_offset`; l0 / 2 and
+    the foot's CoM itself in the paper's body)."""
+    p = run.params
+    centre = run.q[k, 0] - (stance_ankle(p)[0] + foot_offset(p)[0])
+    return float(sole_length(p) / 2 - abs(run.com[k, 0] - centre))
 
 
 @dataclass(frozen=True)
@@ -143,7 +154,7 @@ class Safety:
     """A trial's safety verdict (:func:`safety`) and its margins; a margin is >= 0 where its part passes.
 
     stands : bool, :func:`judge`'s verdict.  support_margin : m, the CoM's distance inside the foot's nearer
-    end at the run's last sample, l0 / 2 - |x_com - x_foot| (the rest judge reads), None for an empty run.
+    end at the run's last sample (:func:`support_margin`, the rest judge reads), None for an empty run.
     tilt_margin : rad, :data:`FALL_PITCH` less the torso's largest pitch from the angle the controller
     steered to, from touchdown to the end (None for an empty run).
     landing_force : m g, the largest ``grf_window`` mean of the vertical floor force after touchdown
@@ -203,7 +214,7 @@ def safety(landed: Landing, limits: CheckLimits = CheckLimits(), torque_limit=No
     support = tilt = force = None
     if len(run.t):
         end = len(run.t) - 1
-        support = float(run.params.l0 / 2 - abs(run.com[end, 0] - run.q[end, 0]))
+        support = support_margin(run, end)
         reference = run.planned_torso if run.planned_torso is not None else run.q[min(run.plan_end, end), 11]
         w = slice(landed.touchdown if landed.touchdown is not None else 0, None)
         tilt = float(FALL_PITCH - np.max(np.abs(run.q[w, 11] - (reference[w] if np.ndim(reference) else reference))))
