@@ -9,7 +9,8 @@ from biped.analysis.collocation.problem import Problem
 from biped.analysis.collocation.transcription import bounds, dynamics_functions
 from biped.analysis.limits import PRESETS
 from biped.model import samples
-from biped.model.kinematics import PHI, X, Y, body_coordinates, centre_of_mass, foot_offset, geometry, stance_ankle
+from biped.model.kinematics import (PHI, X, Y, body_coordinates, centre_of_mass, foot_centre_offset, foot_offset, geometry,
+                                    stance_ankle)
 from biped.model.parameters import Parameters
 
 casadi = pytest.importorskip("casadi")
@@ -45,14 +46,14 @@ def test_points_and_com_are_the_models_on_the_h1(h1_params):
 
 
 def test_the_foot_centre_offset_puts_the_sole_on_the_ground(h1_params):
-    fx, fy = dynamics.foot_centre_offset(h1_params)
+    fx, fy = foot_centre_offset(h1_params)
     s = np.array([fx, fy, 0.0, 1.0, 2.2, 1.3])  # the foot flat with its sole centred on the origin
     toe, heel = dynamics.point_heights(s, h1_params, np.sin, np.cos)[:2]
     assert abs(toe) < 1e-15 and abs(heel) < 1e-15
     ax, ay = dynamics.ankle_position(s, h1_params, np.sin, np.cos)
     assert np.allclose((ax, ay), stance_ankle(h1_params), atol=1e-15, rtol=0)
     assert ax - h1_params.heel == pytest.approx(-(h1_params.heel + h1_params.toe) / 2, abs=1e-15)
-    assert dynamics.foot_centre_offset(Parameters()) == (0.0, 0.0)
+    assert foot_centre_offset(Parameters()) == (0.0, 0.0)
 
 
 def test_the_ground_moment_about_the_sole_centre_is_the_com_moment_at_rest(h1_params):
@@ -100,7 +101,7 @@ def test_the_posture_guess_stands_on_its_sole_and_carries_the_foot(h1_params):
 
     g = posture_guess(h1_params, H1_CROUCH, travel=0.1, durations=(0.4, 0.3, 0.6), samples=10)
     assert g.durations() == pytest.approx((0.4, 0.3, 0.6))
-    fx, fy = dynamics.foot_centre_offset(h1_params)
+    fx, fy = foot_centre_offset(h1_params)
     for code, x in ((STANCE, 0.0), (LANDING, 0.1)):
         rows = g.s[g.phase == code]
         heights = np.array([dynamics.point_heights(r, h1_params, np.sin, np.cos)[:2] for r in rows])

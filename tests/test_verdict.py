@@ -96,7 +96,7 @@ def test_the_support_margin_is_measured_from_the_soles_centre_of_a_general_body(
     0.175 m less the CoM's distance from the sole's centre, not from the foot's CoM."""
     from types import SimpleNamespace
 
-    from biped.analysis.collocation.dynamics import foot_centre_offset
+    from biped.model.kinematics import foot_centre_offset
     from biped.mujoco.verdict import support_margin
     from biped.robots.registry import robot_parameters
 

@@ -1,5 +1,6 @@
 """What the commands share: a user's mistake as :class:`UsageError` (exit status 2, one line), a failed
-write as :class:`WriteError` (exit status 1), and the grammar of numbers and counts typed on the command line.
+write as :class:`WriteError` (exit status 1), the grammar of numbers and counts typed on the command line,
+and the ``--robot`` and ``--limits`` options of the commands that take a robot.
 """
 
 from __future__ import annotations
@@ -46,3 +47,37 @@ def count(text: str) -> int:
     if not _INTEGER.fullmatch(text):
         raise argparse.ArgumentTypeError(f"{shorten(repr(text))} is not a whole number (digits 0-9)")
     return int(text)
+
+
+def add_robot_arguments(parser: argparse.ArgumentParser, limits_text: str, robot_text: str = "") -> None:
+    """``--robot NAME`` (:data:`biped.robots.registry.ROBOTS`) and ``--limits NAME`` (a preset of
+    :mod:`biped.analysis.limits`, by default the robot's own: :func:`robot_and_limits`); ``robot_text`` ends
+    the robot's help, ``limits_text`` starts the limits'. Shared by ``jump``, ``design`` and ``optimal``."""
+    from ..robots.registry import ROBOTS
+
+    parser.add_argument("--robot", default="paper", metavar="NAME",
+                        help="the robot, its body and its start (biped.robots.registry): "
+                             + "; ".join(f"{r.name}: {r.about}" for r in ROBOTS.values())
+                             + f" (default paper{robot_text})")
+    parser.add_argument("--limits", default=None, metavar="NAME",
+                        help=f"{limits_text}, a preset of biped.analysis.limits (default the robot's: "
+                             + ", ".join(f"{r.limits} for {r.name}" for r in ROBOTS.values())
+                             + "; paper_scale: two H1 legs' motors on this project's body; h1: the Unitree H1's own)")
+
+
+def robot_and_limits(args):
+    """The :class:`biped.robots.registry.Robot` of ``--robot`` and the preset name of ``--limits`` (the
+    robot's own when not given); a UsageError naming the known robots for an unknown one."""
+    from ..robots.registry import robot
+
+    try:
+        chosen = robot(getattr(args, "robot", "paper"))
+    except ValueError as error:
+        raise UsageError(f"--{error}") from None
+    limits = getattr(args, "limits", None)
+    return chosen, chosen.limits if limits is None else limits
+
+
+def robot_line(chosen, limits: str) -> str:
+    """One line naming the robot and the limit preset the printed numbers belong to."""
+    return f"robot {chosen.name} ({chosen.about}), judged by the {limits} limits"

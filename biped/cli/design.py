@@ -19,8 +19,7 @@ import os
 from pathlib import Path
 
 from ..analysis.design import SAMPLES, SIMULATIONS
-from .args import UsageError, count, parse_number
-from .jump import add_robot_arguments, robot_and_limits, robot_line
+from .args import UsageError, add_robot_arguments, count, parse_number, robot_and_limits, robot_line
 
 #: Where the answers are kept unless ``--cache`` says otherwise.
 DEFAULT_CACHE = Path(os.environ.get("BIPED_DESIGN_CACHE", Path.home() / ".cache" / "biped-design"))
@@ -30,7 +29,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--distance", required=True, metavar="D", help="foot travel to reach, m")
     parser.add_argument("--obstacle", default="0", metavar="H",
                         help="height of a thin wall half way, m, that the foot must clear (default 0: none)")
-    add_robot_arguments(parser, "the limits the answer must keep")
+    add_robot_arguments(parser, "the limits the answer must keep", "; h1 starts from its standing crouch H1_CROUCH")
     bound = parser.add_mutually_exclusive_group()
     bound.add_argument("--simulations", type=count, metavar="N",
                        help=f"whole simulations of the search (default {SIMULATIONS}): a count, so that the answer "

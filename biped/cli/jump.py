@@ -16,7 +16,7 @@ from ..errors import shorten
 from ..io.files import save_json, save_npz
 from ..io.outputs import OutputError, check_output, shown_path, write_set
 from ..model.parameters import CONFIGURATIONS, Parameters
-from .args import UsageError, WriteError, parse_number
+from .args import UsageError, WriteError, add_robot_arguments, parse_number, robot_and_limits, robot_line
 
 #: The files ``jump --output DIR`` writes, as one set: DIR/<name><suffix>.
 JUMP_SUFFIXES = (".npz", ".json", ".rrd")
@@ -44,46 +44,13 @@ def add_arguments(jump: argparse.ArgumentParser) -> None:
                                   ("--rise-time", 0.6, "over how long it rises, s")):
         jump.add_argument(option, default=None, metavar="NUMBER",
                           help=f"with --landing: {text} (default {default:g})")
-    add_robot_arguments(jump, "the limits the checks judge by")
+    add_robot_arguments(jump, "the limits the checks judge by",
+                        "; h1 starts from its standing crouch H1_CROUCH, not --config's angles, unless --set gives them")
 
     def one_line_error(message):  # argparse's usage block would hide the one line that matters
         jump.exit(2, f"{jump.prog}: error: {message}\n")
 
     jump.error = one_line_error
-
-
-def add_robot_arguments(parser: argparse.ArgumentParser, limits_text: str) -> None:
-    """``--robot NAME`` (:data:`biped.robots.registry.ROBOTS`) and ``--limits NAME`` (a preset of
-    :mod:`biped.analysis.limits`, by default the robot's own: :func:`robot_and_limits`)."""
-    from ..robots.registry import ROBOTS
-
-    parser.add_argument("--robot", default="paper", metavar="NAME",
-                        help="the robot, its body and its start (biped.robots.registry): "
-                             + "; ".join(f"{r.name}: {r.about}" for r in ROBOTS.values())
-                             + " (default paper; h1 starts from its standing crouch H1_CROUCH, not --config's "
-                               "angles, unless --set gives them)")
-    parser.add_argument("--limits", default=None, metavar="NAME",
-                        help=f"{limits_text}, a preset of biped.analysis.limits (default the robot's: "
-                             + ", ".join(f"{r.limits} for {r.name}" for r in ROBOTS.values())
-                             + "; paper_scale: two H1 legs' motors on this project's body; h1: the Unitree H1's own)")
-
-
-def robot_and_limits(args):
-    """The :class:`biped.robots.registry.Robot` of ``--robot`` and the preset name of ``--limits`` (the
-    robot's own when not given); a UsageError naming the known robots for an unknown one."""
-    from ..robots.registry import robot
-
-    try:
-        chosen = robot(getattr(args, "robot", "paper"))
-    except ValueError as error:
-        raise UsageError(f"--{error}") from None
-    limits = getattr(args, "limits", None)
-    return chosen, chosen.limits if limits is None else limits
-
-
-def robot_line(chosen, limits: str) -> str:
-    """One line naming the robot and the limit preset the printed numbers belong to."""
-    return f"robot {chosen.name} ({chosen.about}), judged by the {limits} limits"
 
 
 def parse_assignment(text: str) -> tuple[str, object]:

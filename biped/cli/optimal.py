@@ -23,7 +23,7 @@ import numpy as np
 
 from ..errors import shorten
 from ..io.outputs import OutputError, check_output, shown_path
-from .args import UsageError, WriteError, parse_number
+from .args import UsageError, WriteError, add_robot_arguments, parse_number, robot_and_limits
 
 #: The fixed starts there are (biped.analysis.collocation.starts.MAX_STARTS; a test holds the two equal).
 MAX_STARTS = 8
@@ -49,11 +49,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--distance", metavar="D",
                         help="foot travel, m: the least-effort jump of that travel (solved from the farthest "
                              "jump, as notebook 9 does); omitted: the farthest jump")
-    parser.add_argument("--robot", default="paper", metavar="NAME",
-                        help="the robot (biped.robots.registry): paper (this project's body, default) or h1 (the "
-                             "Unitree H1 of MuJoCo Menagerie, lumped; solved in stages from its crouch)")
-    parser.add_argument("--limits", default=None, metavar="NAME",
-                        help="the limit preset (biped.analysis.limits; default the robot's own: paper_scale, h1)")
+    add_robot_arguments(parser, "the limits the jump is solved under", "; h1 is solved in stages from its crouch")
     parser.add_argument("--robust", action=argparse.BooleanOptionalAction, default=True,
                         help="the margins a perturbed robot's feedback needs (ROBUST) and a rest with the CoM "
                              "within 5 cm of the foot centre, as notebook 9 (default); --no-robust: the checks' "
@@ -147,16 +143,12 @@ def parse_problems(args):
     from ..analysis.collocation.transcription import bounds
     from ..analysis.limits import preset
     from ..robots import optimal
-    from ..robots.registry import robot
 
     distance = parse_distance(args.distance)
+    chosen, limits_name = robot_and_limits(args)
+    name = chosen.name
     try:
-        name = robot(args.robot).name
-    except ValueError as error:
-        raise UsageError(f"--{error}") from None
-    args.limits = robot(name).limits if args.limits is None else args.limits
-    try:
-        limits = preset(args.limits)
+        limits = preset(limits_name)
     except ValueError as error:
         raise UsageError(f"--{error}") from None
     nodes = parse_nodes(args.nodes)
@@ -167,8 +159,8 @@ def parse_problems(args):
         try:
             bounds(params, problem)
         except ValueError as error:
-            name = "--landing-grf" if str(error).startswith("landing_grf") else f"--limits {args.limits}"
-            raise UsageError(f"{name}: {error}") from None
+            option = "--landing-grf" if str(error).startswith("landing_grf") else f"--limits {limits_name}"
+            raise UsageError(f"{option}: {error}") from None
     return params, stages
 
 
@@ -176,16 +168,18 @@ def run_optimal(args) -> int:
     from ..robots import optimal
 
     params, stages = parse_problems(args)
+    chosen, limits_name = robot_and_limits(args)
+    name = chosen.name
     starts = parse_count(args.starts, "starts", MAX_STARTS)
-    if args.robot != "paper" and starts not in (None, 1):
-        raise UsageError(f"--starts: the fixed starts are the paper's body's; --robot {args.robot} has one start")
+    if name != "paper" and starts != 1:
+        raise UsageError(f"--starts: the fixed starts are the paper's body's; --robot {name} has one start")
     processes = parse_count(args.processes, "processes")
     out = parse_out(args.out)
-    source = optimal.start(args.robot)[2] if starts in (None, 1) else f"the best of {starts} starts"
-    print(f"robot {args.robot}, judged by the {args.limits} limits", flush=True)
+    source = optimal.start(name)[2] if starts == 1 else f"the best of {starts} starts"
+    print(f"robot {chosen.name}, judged by the {limits_name} limits", flush=True)
     print(f"solving {describe(stages[-1])} on a {'/'.join(map(str, stages[0].nodes))} mesh from {source}",
           flush=True)
-    solutions = optimal.solve(args.robot, stages, starts=starts or 1, processes=processes)
+    solutions = optimal.solve(name, stages, starts=starts, processes=processes)
     if starts > 1:
         print(format_starts(solutions[0].solver))
     violations = []

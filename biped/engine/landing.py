@@ -59,7 +59,7 @@ from ..errors import SingularSystemError, UnreachableMotionError
 from ..model.gap import GapPolynomials, aimed_landing_gap
 from ..model.generated import batched, scalar
 from ..model.kinematics import (ANGLES, RATES, X, ankle_position, body_coordinates, body_velocities, centre_of_mass,
-                                foot_offset, sole_length, stance_ankle, support_polygon)
+                                foot_centre_offset, sole_length, stance_ankle, support_polygon)
 from ..model.parameters import Parameters
 from .landing_profile import (
     VerticalProfile,
@@ -237,7 +237,7 @@ def simulate_landing(params: Parameters, flight: PhaseMotion, plan: LandingPlan 
     """
     qT, qdT, tT = flight.q[-1], flight.qd[-1], float(flight.t[-1])
     foot_x, ankle = float(qT[0]), stance_ankle(params)
-    shift = foot_x - (ankle[0] + foot_offset(params)[0])  # the sole's centre (the foot's CoM in the paper's body)
+    shift = foot_x - foot_centre_offset(params)[0]  # the sole's centre (the foot's CoM in the paper's body)
     if plan.torso is not None:
         motion, paths = simulate_torso_landing(params, flight, plan)
         q = motion.q.copy()
@@ -311,8 +311,7 @@ def landing_record(trajectory) -> dict:
 
     r, p = trajectory, trajectory.params
     k = r.touchdown_index
-    ankle, (fx, fy) = stance_ankle(p), foot_offset(p)
-    centre = r.foot - (ankle[0] + fx, ankle[1] + fy)  # the sole's centre (the paper's body: the foot's CoM)
+    centre = r.foot - foot_centre_offset(p)  # the sole's centre (the paper's body: the foot's CoM)
     offset = (r.com[k] - centre[k]).tolist()
     velocity = r.com_velocity[k].tolist()
     heel, toe = support_polygon(p)

@@ -13,11 +13,10 @@ from ..model.kinematics import (
     CentreOfMassSamples,
     ankle_position,
     centre_of_mass,
-    foot_offset,
+    foot_centre_offset,
     geometry,
     joint_constraint_residuals,
     joint_points,
-    stance_ankle,
 )
 from ..model.momentum import centroidal_angular_momentum
 from ..model.parameters import Parameters
@@ -103,7 +102,7 @@ class Trajectory(CentreOfMassSamples):
         sole's centre-to-CoM offset (eqs. 13-14 hold about the sole's centre; in the paper's body the foot's
         CoM is that centre)."""
         q = np.array(self.q)
-        to_com = stance_ankle(self.params)[0] + foot_offset(self.params)[0]  # the sole's centre to the foot's CoM, m
+        to_com = foot_centre_offset(self.params)[0]  # the sole's centre to the foot's CoM, m
         shift = np.where(self.landing, self.q[self.touchdown_index, 0] - to_com, 0.0)
         q[:, X] -= shift[:, None]
         return q

@@ -58,6 +58,13 @@ def stance_ankle(params: Parameters) -> tuple[float, float]:
     return samples.stance_ankle(geometry(params))
 
 
+def foot_centre_offset(params: Parameters) -> tuple[float, float]:
+    """The foot's CoM seen from the sole's centre with the foot flat on the ground, m: :func:`stance_ankle`
+    + :func:`foot_offset` ((0, 0) in the paper's body, whose foot's CoM is the sole's centre)."""
+    (ax, ay), (fx, fy) = stance_ankle(params), foot_offset(params)
+    return ax + fx, ay + fy
+
+
 def support_polygon(params: Parameters) -> tuple[float, float]:
     """The sole's ends on the ground in stance, m: ``(-(heel + toe) / 2, (heel + toe) / 2)`` about the
     origin (``(-l0 / 2, l0 / 2)`` in the paper's body)."""

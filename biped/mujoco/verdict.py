@@ -16,7 +16,7 @@ import numpy as np
 from ..analysis.checks import averaged_peak
 from ..analysis.inverse_dynamics import JOINTS
 from ..analysis.limits import CheckLimits
-from ..model.kinematics import foot_offset, sole_length, stance_ankle
+from ..model.kinematics import foot_centre_offset, sole_length
 from .sim import Replay
 
 #: The robot has fallen once its torso has pitched this far from the torso angle the controller was
@@ -142,10 +142,10 @@ def judge(run: Replay, touchdown: int | None) -> Landing:
 def support_margin(run: Replay, k: int) -> float:
     """m, the CoM's distance inside the sole's nearer end at sample ``k``, the foot flat: half the sole
     (heel + toe) less |x_com - x_sole centre|, the sole's centre the foot's CoM x less its offset from it
-    (:func:`~biped.model.kinematics.stance_ankle` + :func:`~biped.model.kinematics.foot_offset`; l0 / 2 and
-    the foot's CoM itself in the paper's body)."""
+    (:func:`~biped.model.kinematics.foot_centre_offset`; l0 / 2 and the foot's CoM itself in the paper's
+    body)."""
     p = run.params
-    centre = run.q[k, 0] - (stance_ankle(p)[0] + foot_offset(p)[0])
+    centre = run.q[k, 0] - foot_centre_offset(p)[0]
     return float(sole_length(p) / 2 - abs(run.com[k, 0] - centre))
 
 

@@ -10,7 +10,7 @@ constraints bound (joint rates, flexions, point heights, the CoM's x).
 with joint torques tau (N m; ankle, knee, hip; link below on link above, CCW) and the ground's force R
 (N) at the foot's CoM and its moment M_z (N m) about that point (the sole's centre in the paper's body,
 where the centre of pressure is at M_z / R_y from it; in a general body the sole's centre is
-:func:`foot_centre_offset` from it). The
+:func:`~biped.model.kinematics.foot_centre_offset` from it, :func:`sole_moment`). The
 same code object is evaluated on CasADi's symbols (its ``sin``/``cos`` swapped in, :func:`lagrange_with`),
 so the collocation, the re-integration and the property tests use one definition.
 
@@ -24,7 +24,7 @@ import types
 import numpy as np
 
 from ...model.generated import batched
-from ...model.kinematics import PHI, X, Y, com_sum, foot_offset, stance_ankle
+from ...model.kinematics import PHI, X, Y, com_sum, foot_offset
 from ...model.parameters import Parameters
 
 #: indices in q (MODEL.md's order) of the generalised coordinates s = (x0, y0, phi0, phi1, phi2, phi3)
@@ -98,19 +98,18 @@ def flexion(s):
     return [s[4] - s[3], s[4] - s[5]]
 
 
-def foot_centre_offset(params: Parameters) -> tuple[float, float]:
-    """The foot's CoM seen from the sole's centre with the foot flat on the ground, m: (x, y) =
-    :func:`~biped.model.kinematics.stance_ankle` + :func:`~biped.model.kinematics.foot_offset` ((0, 0) in the
-    paper's body, whose foot's CoM is the sole's centre). The collocation's x0, y0 are the foot's CoM; its
-    travel and the ZMP are the sole centre's."""
-    (ax, ay), (fx, fy) = stance_ankle(params), foot_offset(params)
-    return ax + fx, ay + fy
-
-
 def plus_term(value, coefficient, factor):
     """value + coefficient * factor, or value itself where the coefficient is 0 (the paper's body: its
     expressions stay the ones its program was built with, term for term)."""
     return value if coefficient == 0 else value + coefficient * factor
+
+
+def sole_moment(force, foot):
+    """The ground's moment about the sole's centre, from ``force`` = (R_x, R_y, M_z) with M_z about the
+    foot's CoM (Lagrange's generalised force) and ``foot`` = (x, y), the foot's CoM from the sole's centre
+    (:func:`~biped.model.kinematics.foot_centre_offset`): M_z + x R_y - y R_x, in ``force``'s units (the ZMP
+    is it over R_y). Floats, arrays or CasADi symbols; M_z itself in the paper's body."""
+    return plus_term(plus_term(force[2], foot[0], force[1]), -foot[1], force[0])
 
 
 def ankle_position(s, params: Parameters, sin, cos):

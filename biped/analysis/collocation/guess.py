@@ -8,8 +8,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...engine.trajectory import FLIGHT, LANDING, STANCE, Trajectory
+from ...model.kinematics import foot_centre_offset
 from ..inverse_dynamics import joint_loads
-from .dynamics import S_INDEX, foot_centre_offset
+from .dynamics import S_INDEX
 from .problem import PHASE_CODES
 from .reading import phase_nodes, sample
 from .solution import Solution
@@ -63,9 +64,8 @@ def guess_from_trajectory(trajectory: Trajectory, hold: float = 0.6, label: str 
     s, s_d, s_dd = r.q[:, S_INDEX], r.qd[:, S_INDEX], r.qdd[:, S_INDEX]
     moment = np.zeros(len(r.t))  # about the sole's centre, then about the foot's CoM (the collocation's M_z)
     moment[r.zmp_mask] = r.zmp * loads.grf[r.zmp_mask, 1]
-    fx, fy = foot_centre_offset(r.params)
-    if (fx, fy) != (0.0, 0.0):
-        moment[r.support] += -fx * loads.grf[r.support, 1] + fy * loads.grf[r.support, 0]
+    fx, fy = foot_centre_offset(r.params)  # (0, 0) in the paper's body: the moment unchanged
+    moment[r.support] += -fx * loads.grf[r.support, 1] + fy * loads.grf[r.support, 0]
     force = np.column_stack([loads.grf, moment])
     t, phase, torque = np.asarray(r.t), np.asarray(r.phase), loads.torque
     if not np.any(phase == LANDING):

@@ -11,10 +11,11 @@ import numpy as np
 from ...engine.rk4 import integrate
 from ...engine.trajectory import FLIGHT, LANDING, Trajectory
 from ...model.gap import GapPolynomials
-from ...model.kinematics import body_accelerations, body_coordinates, body_velocities, foot_offset, sole_length
+from ...model.kinematics import (body_accelerations, body_coordinates, body_velocities, foot_centre_offset, foot_offset,
+                                 sole_length)
 from ...model.parameters import Parameters
 from ..inverse_dynamics import JOINTS, joint_loads
-from .dynamics import accelerations, flexion, foot_centre_offset, joint_rates
+from .dynamics import accelerations, flexion, joint_rates, sole_moment
 from .interpolation import position_weights, quadratic, velocity_weights
 from .problem import PHASE_CODES, PHASES, Problem
 from .solution import Solution
@@ -193,8 +194,7 @@ def active_constraints(solution: Solution, params: Parameters, problem: Problem 
                     note("vertical ground force", name)
                 if abs(f[0]) >= (1 - within) * keep * margin.mu(lim) * f[1]:
                     note("friction", name)
-                fx, fy = foot_centre_offset(params)
-                if abs(f[2] + fx * f[1] - fy * f[0]) >= (1 - within) * (sole_length(params) / 2 - margin.zmp) * f[1]:
+                if abs(sole_moment(f, foot_centre_offset(params))) >= (1 - within) * (sole_length(params) / 2 - margin.zmp) * f[1]:
                     note("ZMP at the foot's end", name)
     for p, (name, (lo, hi)) in enumerate(zip(PHASES, problem.durations)):
         d = solution.durations[p]

@@ -26,10 +26,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...engine.trajectory import FLIGHT
-from ...model.kinematics import sole_length
+from ...model.kinematics import foot_centre_offset, sole_length
 from ...model.parameters import Parameters
 from ..inverse_dynamics import JOINTS
-from .dynamics import plus_term, com_x, flexion, foot_centre_offset, generalised_force, joint_rates, lagrange_with, point_heights
+from .dynamics import (com_x, flexion, generalised_force, joint_rates, lagrange_with, plus_term, point_heights,
+                       sole_moment)
 from .guess import Guess
 from .interpolation import position_weights, quadratic, velocity_weights
 from .problem import EFFORT_WEIGHT, PHASE_CODES, PHASES, Problem
@@ -51,7 +52,7 @@ class Bounds:
     half_foot : m, the ZMP's room either side of the sole's centre.  max_grf : m g, the limits' (``keep``
     is applied at use).  landing_grf : m g, the landing's ceiling on R_y (:meth:`Margins.grf_ceiling`).
     foot : (x, y) m, the foot's CoM from the sole's centre, the foot flat on the ground
-    (:func:`~biped.analysis.collocation.dynamics.foot_centre_offset`).
+    (:func:`~biped.model.kinematics.foot_centre_offset`).
     """
 
     keep: float
@@ -220,8 +221,7 @@ class Transcription:
             if i >= 3 or not support:  # the foot's points reach the ground
                 self.within(0.0 if i < 3 else self.problem.margins.length, y, INF)
         if support and f is not None:
-            # the ground's moment about the sole's centre (f[2] is about the foot's CoM, b.foot from that centre)
-            centre = plus_term(plus_term(f[2], b.foot[0], f[1]), -b.foot[1], f[0])
+            centre = sole_moment(f, b.foot)  # the ground's moment about the sole's centre
             for ratio, side in ((keep * b.mu, f[0]), (b.half_foot, centre)):  # the friction cone, the ZMP in the sole
                 self.within(0, ratio * f[1] + side, INF)
                 self.within(0, ratio * f[1] - side, INF)
@@ -259,10 +259,7 @@ class Transcription:
         U, Um = opti.variable(3, n + 1), opti.variable(3, n)
         if support:
             fx, fy = self.bounds.foot  # the foot's CoM; the sole's centre at the origin and at x_L
-            if (fx, fy) == (0.0, 0.0):
-                foot = ca.vertcat(0, 0, 0) if name == "stance" else ca.vertcat(self.travel, 0, 0)
-            else:
-                foot = ca.vertcat(fx, fy, 0) if name == "stance" else ca.vertcat(self.travel + fx, fy, 0)
+            foot = ca.vertcat(fx, fy, 0) if name == "stance" else ca.vertcat(plus_term(self.travel, fx, 1.0), fy, 0)
             Sj, Vj, Aj, Amj = (opti.variable(3, n + 1), opti.variable(3, n + 1), opti.variable(3, n + 1),
                                opti.variable(3, n))
             S = ca.vertcat(ca.repmat(foot, 1, n + 1), Sj)
