@@ -24,6 +24,7 @@ from biped.model.kinematics import (
     joint_constraint_residuals,
     joint_points,
     lowest_point_height,
+    sole_length,
     sole_points,
     stance_ankle,
     support_polygon,
@@ -115,6 +116,26 @@ def test_the_chain_closes_and_its_joints_are_a_link_apart():
     np.testing.assert_allclose(sole["heel"], np.tile(support_polygon(P)[0], (len(q), 1)) * [1, 0], atol=1e-15)
     np.testing.assert_allclose(sole["toe"], np.tile(support_polygon(P)[1], (len(q), 1)) * [1, 0], atol=1e-15)
     assert np.all(lowest_point_height(stance, P) <= 1e-15)
+
+
+def test_the_foot_is_drawn_as_its_sole_and_the_ankle_above_it():
+    """foot_outline: the paper's body's foot is its sole through its centre, l0 long; a body with its ankle
+    above the sole is drawn as the triangle ankle, heel, toe, the sole on the ground in stance."""
+    from biped.model.kinematics import foot_outline
+
+    paper = Parameters()
+    flat = body_coordinates(THETA, (0.3, 0.0), paper)
+    outline = foot_outline(flat, paper)
+    assert outline.shape == (len(flat), 2, 2)
+    np.testing.assert_allclose(outline.mean(axis=1), flat[:, :2], atol=1e-15)  # centred on the foot's CoM
+    np.testing.assert_allclose(np.linalg.norm(outline[:, 1] - outline[:, 0], axis=1), paper.l0, atol=1e-15)
+    stance = body_coordinates(THETA, stance_ankle(P), P)
+    triangle = foot_outline(stance, P)
+    assert triangle.shape == (len(stance), 4, 2)
+    np.testing.assert_allclose(triangle[:, 0], triangle[:, 3])
+    np.testing.assert_allclose(triangle[:, 0], np.tile(stance_ankle(P), (len(stance), 1)), atol=1e-14)
+    np.testing.assert_allclose(triangle[:, 1:3, 1], 0.0, atol=1e-15)
+    np.testing.assert_allclose(triangle[:, 2, 0] - triangle[:, 1, 0], sole_length(P), atol=1e-15)
 
 
 def test_the_rates_are_the_derivatives_of_the_positions():

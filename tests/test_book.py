@@ -217,6 +217,43 @@ def test_the_verdict_shows_the_safe_and_optimal_jumps_only_when_their_runs_exist
     assert "id='verdict-safe_jump'" not in front_page(tmp_path, {"runs": paper}, [])
 
 
+def test_every_number_says_its_robot_and_preset_and_the_h1_has_its_own_checks_and_paragraph(tmp_path):
+    """A record names its robot (``paper`` when it does not) and its limits (its ``preset``, else the preset
+    its checks' thresholds are); the checks tables are one per robot and preset, each labelled; the demands
+    against paper_scale list this project's body only; the H1's record gets its paragraph."""
+    from dataclasses import asdict
+
+    from biped.analysis.limits import PRESETS, scaled
+    from biped.reports.book_html import robot_and_preset
+    from biped.reports.results_page import results_page
+
+    paper_checks = {"ok": True, "limits": asdict(PRESETS["paper_scale"])}
+    h1_checks = {"ok": True, "ankle_range_ok": True, "limits": asdict(PRESETS["h1"])}
+    runs = {"config1": _jump(checks=paper_checks),
+            "h1_jump": _jump(robot="h1", preset="h1", foot_horizontal_distance=0.161, checks=h1_checks,
+                             designed={"D": 0.1, "feasible": False, "margin": -0.171, "binding": "hip flexion max"},
+                             replay_3d={"stood": False, "why": "the pelvis rolled +0.4 rad"})}
+    assert robot_and_preset(runs["config1"]) == ("paper", "paper_scale")
+    assert robot_and_preset(runs["h1_jump"]) == ("h1", "h1")
+    assert robot_and_preset({"checks": {"limits": asdict(scaled(PRESETS["h1"], 2.0))}}) == ("paper", "custom")
+    assert robot_and_preset({}) == ("paper", "none")
+    page = front_page(tmp_path, {"runs": runs}, [])
+    rows = {r["run"]: r for r in verdict_rows(runs)}
+    assert (rows["h1_jump"]["robot"], rows["h1_jump"]["limits"]) == ("h1", "h1")
+    assert "<td class='text'>h1, h1</td>" in page and "<td class='text'>paper, paper_scale</td>" in page
+    demands = page[page.index("<table id='demands'>"):page.index("</table>", page.index("<table id='demands'>"))]
+    assert "config1" in demands and "h1_jump" not in demands
+    assert "Its bound by collocation travels **0.161 m** and passes every check" in page
+    assert "finds no jump of 0.1 m that passes every check (the best misses by 0.17 of a limit" in page
+    assert "**falls** (the pelvis rolled +0.4 rad)" in page
+    results = results_page(tmp_path, {"runs": runs})
+    assert "<table id='checks'>" in results and "<table id='checks-h1-h1'>" in results
+    assert results.index("<code>paper</code>, judged by the <code>paper_scale</code>") < results.index(
+        "<code>h1</code>, judged by the <code>h1</code>")
+    h1_table = results[results.index("<table id='checks-h1-h1'>"):]
+    assert "allowed [-1.570, 1.570]" in h1_table  # the hip range in the h1 table is the h1 preset's
+
+
 # -- in Chromium, offline --------------------------------------------------------------------------------
 
 @needs_chromium

@@ -315,6 +315,21 @@ def test_without_a_plan_the_closed_loop_scales_the_flights_clock_and_stands(land
     assert landed.stands
 
 
+def test_the_capture_offset_is_measured_from_the_soles_centre_on_a_general_body():
+    """On the lumped H1 (its ankle 0.07 m above the sole, 0.0525 m behind its centre), at rest in its crouch
+    with the sole's centre at x = 1: the CoM's offset from the sole's centre (0 for H1_CROUCH, to 1e-12 m)."""
+    from biped.model.kinematics import body_coordinates, centre_of_mass, stance_ankle
+    from biped.mujoco.balance import capture_offset
+    from biped.robots.registry import crouch_com_offset, robot_parameters
+
+    p = robot_parameters("h1")
+    ankle = np.add(stance_ankle(p), (1.0, 0.0))
+    q = body_coordinates(np.array(p.initial_angles), ankle, p)[0]
+    still = capture_offset(q, np.zeros(12), p)
+    assert still == pytest.approx(centre_of_mass(q, p)[0, 0] - 1.0, abs=1e-12)
+    assert still == pytest.approx(crouch_com_offset(p), abs=1e-12) and abs(still) < 1e-12
+
+
 def test_the_ankle_torque_bound_is_the_moment_of_a_centre_of_pressure_inside_the_foot():
     """ankle_torque_bound: R_y (l0 / 2 - margin), zero for a floor that does not push, and a margin
     outside [0, l0 / 2) refused by name."""
@@ -325,6 +340,10 @@ def test_the_ankle_torque_bound_is_the_moment_of_a_centre_of_pressure_inside_the
     assert ankle_torque_bound(weight, p) == pytest.approx(weight * (p.l0 / 2 - COP_MARGIN), rel=1e-15)
     assert ankle_torque_bound(2 * weight, p, 0.0) == pytest.approx(weight * p.l0, rel=1e-15)
     assert ankle_torque_bound(-5.0, p) == 0.0
+    sole = p.replace(heel=0.035, toe=0.14)  # an ankle behind the sole's centre (the H1's): the heel's side binds
+    assert ankle_torque_bound(weight, sole) == pytest.approx(weight * (0.035 - COP_MARGIN), rel=1e-15)
+    with pytest.raises(ValueError, match="nearer end"):
+        ankle_torque_bound(weight, sole, 0.04)
     for bad in (-0.01, p.l0 / 2, float("nan")):
         with pytest.raises(ValueError, match="margin"):
             ankle_torque_bound(weight, p, bad)

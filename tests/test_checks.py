@@ -94,6 +94,14 @@ def test_actuator_checks_compare_inverse_dynamics_with_the_limits():
     assert "actuators_ok" not in evaluate(summary(r), r.params.l0, r.params.total_mass * r.params.g)
 
 
+def test_a_presets_thresholds_name_it_and_no_others_do():
+    from biped.analysis.limits import preset_name, scaled
+
+    for name, limits in PRESETS.items():
+        assert preset_name(limits) == name and preset_name(limits.as_dict()) == name
+    assert preset_name(scaled(PRESETS["h1"], 1.5)) is None and preset_name(None) is None
+
+
 def test_presets_hold_their_sources_numbers_and_the_default_is_paper_scale():
     paper = PRESETS["paper_scale"]
     assert CheckLimits() == paper == preset("paper_scale")

@@ -154,6 +154,15 @@ def preset(name: str) -> CheckLimits:
         raise ValueError(f"limits: unknown preset {name!r}; expected one of {', '.join(PRESETS)}") from None
 
 
+def preset_name(limits) -> str | None:
+    """The name of the preset of :data:`PRESETS` whose every threshold is ``limits``' (a CheckLimits or its
+    ``as_dict``), or None (limits of no preset: scaled, or changed by hand)."""
+    values = limits.as_dict() if isinstance(limits, CheckLimits) else limits
+    if not isinstance(values, dict):
+        return None
+    return next((name for name, known in PRESETS.items() if known.as_dict() == values), None)
+
+
 def scaled(limits: CheckLimits, factor: float) -> CheckLimits:
     """``limits`` with every torque and power limit times ``factor`` (> 0); speeds, ranges and the
     landing force unchanged (a stronger motor of the same speed)."""

@@ -225,6 +225,18 @@ def sole_points(q, params: Parameters) -> dict[str, np.ndarray]:
     return {"heel": _point(q, 0, -heel - fx, -height - fy), "toe": _point(q, 0, toe - fx, -height - fy)}
 
 
+def foot_outline(q, params: Parameters) -> np.ndarray:
+    """The foot as drawn, from q (N, 12), m: the sole from heel to toe (:func:`sole_points`), (N, 2, 2),
+    when the ankle is on it (``ankle_height`` 0, as in the paper's body); else the triangle ankle, heel,
+    toe, ankle, (N, 4, 2)."""
+    q = np.atleast_2d(q)
+    sole = sole_points(q, params)
+    if params.ankle_height == 0:
+        return np.stack([sole["heel"], sole["toe"]], axis=1)
+    ankle = ankle_position(q, params)
+    return np.stack([ankle, sole["heel"], sole["toe"], ankle], axis=1)
+
+
 def joint_constraint_residuals(q, params: Parameters, phase) -> np.ndarray:
     """Residuals of the holonomic constraints, (N, 9), m or rad (:func:`biped.model.samples.constraint_residuals`).
 

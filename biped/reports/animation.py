@@ -19,6 +19,7 @@ import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
 from ..io.files import write_atomically
+from ..model.kinematics import foot_outline
 from .figures import LINK_COLOURS
 
 #: Area shown, m: (x_min, x_max, y_min, y_max); wide enough for both of the paper's jumps.
@@ -63,7 +64,7 @@ def render_frames(trajectory, *, width: int = 560, extent=EXTENT, fps: float = 2
         return [(float((x - x0) * scale), float((y1 - y) * scale)) for x, y in points]
 
     joints = r.joints
-    half = r.params.l0 / 2
+    outline = foot_outline(r.q, r.params)  # the sole (and the ankle above it)
     com, foot = r.com, r.foot
     paths = {"com": px(com), "foot": px(foot)}  # in pixels once; frame k draws the first k + 1 points
     font = _font(28)
@@ -82,7 +83,7 @@ def render_frames(trajectory, *, width: int = 560, extent=EXTENT, fps: float = 2
         for name in ("foot", "com"):
             if k > 0:
                 draw.line(paths[name][: k + 1], fill=PATHS[name], width=2)
-        segments = {"foot": [[foot[k, 0] - half, foot[k, 1]], [foot[k, 0] + half, foot[k, 1]]],
+        segments = {"foot": outline[k],
                     "shank": [joints["ankle"][k], joints["knee"][k]],
                     "thigh": [joints["knee"][k], joints["hip"][k]],
                     "torso": [joints["hip"][k], joints["head"][k]]}

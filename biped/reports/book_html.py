@@ -7,6 +7,9 @@ from __future__ import annotations
 
 import html
 import math
+from dataclasses import asdict
+
+from ..analysis.limits import CheckLimits, preset_name
 
 e = html.escape
 
@@ -67,3 +70,17 @@ def jump_stands(record: dict):
         return dynamics["landing"]["stands"], dynamics["landing"].get("fall_time")
     landing = record.get("landing") if isinstance(record.get("landing"), dict) else {}
     return landing.get("stands", landing.get("ends_standing")), None
+
+
+def robot_and_preset(record: dict) -> tuple[str, str]:
+    """Which robot a record's numbers belong to (its ``robot``; ``paper``, this project's body, when it names
+    none) and which limits judged them (its ``preset``, else the preset whose thresholds its checks used,
+    :func:`biped.analysis.limits.preset_name`; ``custom`` for limits of no preset, ``none`` for no checks)."""
+    robot = record.get("robot") if isinstance(record.get("robot"), str) else "paper"
+    if isinstance(record.get("preset"), str):
+        return robot, record["preset"]
+    checks = record.get("checks") if isinstance(record.get("checks"), dict) else {}
+    limits = checks.get("limits", record.get("limits"))
+    if not isinstance(limits, dict):
+        return robot, "none"
+    return robot, preset_name({**asdict(CheckLimits()), **limits}) or "custom"

@@ -23,7 +23,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from ..io.files import write_atomically  # noqa: E402
-from ..model.kinematics import X, joint_points  # noqa: E402
+from ..model.kinematics import X, foot_outline, joint_points, support_polygon  # noqa: E402
 
 LINK_COLOURS = {"foot": "#4d4d4d", "shank": "#1f77b4", "thigh": "#2ca02c", "torso": "#d62728"}
 
@@ -73,9 +73,7 @@ def draw_stick(ax, q, params, alpha: float = 1.0, lw: float = 2.0, colours=LINK_
     """One posture q (12,) as four bars: foot, shank, thigh, torso."""
     q = np.asarray(q).reshape(1, 12)
     p = {k: v[0] for k, v in joint_points(q, params).items()}
-    half = params.l0 / 2
-    foot = np.array([[q[0, 0] - half, q[0, 1]], [q[0, 0] + half, q[0, 1]]])
-    segments = {"foot": foot, "shank": np.array([p["ankle"], p["knee"]]),
+    segments = {"foot": foot_outline(q, params)[0], "shank": np.array([p["ankle"], p["knee"]]),
                 "thigh": np.array([p["knee"], p["hip"]]), "torso": np.array([p["hip"], p["head"]])}
     for name, xy in segments.items():
         ax.plot(xy[:, 0], xy[:, 1], color=colours[name], alpha=alpha, lw=lw, solid_capstyle="round")
@@ -133,9 +131,10 @@ def fig_stance_quantities(trajectory, title: str):
     mg = r.params.total_mass * r.params.g
     fig, (a, b, c) = plt.subplots(1, 3, figsize=(12, 3.4), constrained_layout=True)
     a.plot(r.t[r.zmp_mask], r.zmp * 1e3)
-    a.axhspan(-r.params.l0 / 2 * 1e3, r.params.l0 / 2 * 1e3, color="C2", alpha=0.1, label="support polygon")
+    back, front = support_polygon(r.params)  # the sole's ends about its centre
+    a.axhspan(back * 1e3, front * 1e3, color="C2", alpha=0.1, label="support polygon")
     a.set(xlabel="t (s)", ylabel="ZMP x (mm)", title="ZMP (eq. 14)")
-    a.set_ylim(-r.params.l0 / 2 * 1.2e3, r.params.l0 / 2 * 1.2e3)
+    a.set_ylim(back * 1.2e3, front * 1.2e3)
     a.legend(fontsize=8)
     b.plot(r.t[s], r.angular_momentum[s])
     b.set(xlabel="t (s)", ylabel="H_cm (kg m^2/s)", title="Centroidal angular momentum")

@@ -12,7 +12,8 @@ from pathlib import Path
 
 from ..analysis.checks import CheckLimits
 from ..analysis.limits import preset
-from .book_html import JOINTS, PAPER_JUMPS, STYLE, as_number, format_value, jump_stands, number_cell, value_cell
+from .book_html import (JOINTS, PAPER_JUMPS, STYLE, as_number, format_value, jump_stands, number_cell, robot_and_preset,
+                        value_cell)
 
 e = html.escape
 
@@ -20,7 +21,8 @@ e = html.escape
 #: The jumps of the front page's verdict after the paper's, each where its run exists: (run, what it is).
 #: A designer's run that says its distance (``design.D``) is named by it.
 VERDICT_RUNS = (("config1_landing", "the landing-aware jump"), ("safe_jump", "the designer's jump for 1 m"),
-                ("safe_jump_far", "the designer's farthest jump that passes every check"), ("optimal_jump", "the optimal jump (collocation)"))
+                ("safe_jump_far", "the designer's farthest jump that passes every check"), ("optimal_jump", "the optimal jump (collocation)"),
+                ("h1_jump", "the Unitree H1's bound (collocation), replayed in the 3D Menagerie H1"))
 
 
 def _largest(value):
@@ -94,7 +96,8 @@ def verdict_rows(runs: dict) -> list[dict]:
         design = record.get("design") if isinstance(record.get("design"), dict) else {}
         if run == "safe_jump" and as_number(design.get("D")) is not None:
             what = f"the designer's jump for {design['D']:g} m"
-        rows.append({"run": run, "what": what, "travel": record.get("foot_horizontal_distance"),
+        robot, limits = robot_and_preset(record)
+        rows.append({"run": run, "what": what, "robot": robot, "limits": limits, "travel": record.get("foot_horizontal_distance"),
                      "paper_travel": record.get("paper", {}).get("foot_horizontal_distance"),
                      "flight_time": record.get("flight_time"), "rise": _rise(record),
                      "peak_torque": _largest(record.get("peak_torque")),
@@ -149,12 +152,12 @@ def _verdict_table(rows: list[dict]) -> str:
         stands = {True: "<td class='ok'>yes</td>", False: "<td class='fail'>no</td>"}.get(r["stands"], "<td>–</td>")
         campaign = r.get("campaign")
         body.append(f"<tr id='verdict-{e(r['run'])}'><th scope='row' class='text'>{e(r['what'])} (<code>{e(r['run'])}"
-                    f"</code>)</th><td>{number_cell(r['travel'], '{:.3f}')}</td>"
+                    f"</code>)</th><td class='text'>{e(r['robot'])}, {e(r['limits'])}</td><td>{number_cell(r['travel'], '{:.3f}')}</td>"
                     f"<td>{number_cell(r['paper_travel'], '{:.2f}')}</td><td>{number_cell(r['flight_time'], '{:.3f}')}</td>"
                     + (value_cell(r["checks"]) if r["checks"] is not None else "<td>–</td>") + stands
                     + _campaign_cell(campaign, r.get("campaign_safe")) + "</tr>")
     notes = "".join(f"<li><code>{e(r['run'])}</code>: {e('; '.join(r['notes']))}</li>" for r in rows if r["notes"])
-    return ("<table id='verdict'><thead><tr><th>jump</th><th>foot travel (m)</th><th>the paper (m)</th>"
+    return ("<table id='verdict'><thead><tr><th>jump</th><th>robot, limits</th><th>foot travel (m)</th><th>the paper (m)</th>"
             "<th>flight time (s)</th><th>physical checks</th><th>ends standing</th>"
             f"<th>perturbed MuJoCo trials safe (standing)</th></tr></thead><tbody>{''.join(body)}</tbody></table>"
             + (f"<ul id='verdict-notes'>{notes}</ul>" if notes else ""))
@@ -218,12 +221,43 @@ def _headline(runs: dict) -> str:
 
 
 def _demands_intro(rows: list[dict]) -> str:
+    rows = [r for r in rows if r["robot"] == "paper"]
     if not rows:
         return ""
-    return ("**What each jump asks of the robot**, against the `paper_scale` limits of "
-            "`biped.analysis.limits` (this project's body with two Unitree H1 legs' torques and powers, one "
-            "joint's speeds; the H1's own limits are the `h1` preset; every check "
+    return ("**What each jump of this project's body asks of it**, against the `paper_scale` limits of "
+            "`biped.analysis.limits` (two Unitree H1 legs' torques and powers, one joint's speeds; the H1's "
+            "own body against its own `h1` limits: chapter 10; every check "
             "in full: [the results](results.md)):\n\n" + _demands_table(rows, preset("paper_scale")))
+
+
+def _h1_summary(runs: dict) -> str:
+    """The Unitree H1's paragraph (notebook 10's record ``h1_jump``): its bound, the paper's method on it and
+    the bound in the 3D model; nothing without the record."""
+    record = runs.get("h1_jump")
+    if not isinstance(record, dict):
+        return ""
+    robot, limits = robot_and_preset(record)
+    parts = [f"**On a robot modelled by others: the Unitree H1** (MuJoCo Menagerie's model lumped into the four "
+             f"links; robot `{e(robot)}`, judged by its own `{e(limits)}` limits, chapter 10)."]
+    travel, checks = as_number(record.get("foot_horizontal_distance")), record.get("checks")
+    if travel is not None and isinstance(checks, dict):
+        parts.append(f"Its bound by collocation travels **{travel:.3f} m** and "
+                     + ("passes every check" if checks.get("ok") else "fails the checks") + ".")
+    else:
+        parts.append("Its bound did not converge.")
+    designed = record.get("designed") if isinstance(record.get("designed"), dict) else {}
+    if designed.get("feasible") and as_number(record.get("designed_share_of_bound")) is not None:
+        parts.append(f"The paper's method finds {designed['travel']:.3f} m, "
+                     f"{100 * record['designed_share_of_bound']:.0f} % of it.")
+    elif designed:
+        parts.append(f"The paper's method finds no jump of {designed.get('D', 0):g} m that passes every check "
+                     f"(the best misses by {-designed.get('margin', float('nan')):.2f} of a limit, "
+                     f"{e(str(designed.get('binding')))}).")
+    replay = record.get("replay_3d") if isinstance(record.get("replay_3d"), dict) else None
+    if replay:
+        parts.append("In the untouched 3D model it " + ("**stands**." if replay.get("stood") else
+                     f"**falls** ({e(str(replay.get('why')))})."))
+    return " ".join(parts)
 
 
 def front_page(reports: Path, results: dict, chapters: list[dict], prefix: str = "") -> str:
@@ -256,6 +290,8 @@ landing flat. Does their jump come out as they report, and could a robot do it a
 MuJoCo where a replay exists, else by its own landing phase)?
 
 {_verdict_table(rows) if rows else "<p>No jump has run yet.</p>"}
+
+{_h1_summary(runs)}
 
 {_demands_intro(rows)}
 

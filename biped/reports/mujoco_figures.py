@@ -6,15 +6,14 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from ..analysis.inverse_dynamics import JOINTS
-from ..model.kinematics import joint_points
+from ..model.kinematics import foot_outline, joint_points
 from .figures import LINK_COLOURS
 
 
 def draw_posture(ax, q, params, alpha: float = 1.0, lw: float = 1.5) -> None:
     """One posture q (12,) as four bars, the foot at its own angle phi0 (it tips in a fall)."""
     p = {k: v[0] for k, v in joint_points(np.asarray(q).reshape(1, 12), params).items()}
-    along = params.l0 / 2 * np.array([np.cos(q[2]), np.sin(q[2])])
-    segments = {"foot": np.array([q[:2] - along, q[:2] + along]), "shank": np.array([p["ankle"], p["knee"]]),
+    segments = {"foot": foot_outline(q, params)[0], "shank": np.array([p["ankle"], p["knee"]]),
                 "thigh": np.array([p["knee"], p["hip"]]), "torso": np.array([p["hip"], p["head"]])}
     for name, xy in segments.items():
         ax.plot(xy[:, 0], xy[:, 1], color=LINK_COLOURS[name], alpha=alpha, lw=lw, solid_capstyle="round")

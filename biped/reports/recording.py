@@ -42,7 +42,7 @@ from ..analysis.checks import joint_flexion
 from ..analysis.inverse_dynamics import joint_loads
 from ..engine.trajectory import Trajectory
 from ..io.files import write_atomically
-from ..model.kinematics import PHI, X, Y, lowest_point_height
+from ..model.kinematics import PHI, X, Y, lowest_point_height, sole_points, support_polygon
 
 #: Rerun application id of every jump's recording.
 APPLICATION_ID = "biped_jump"
@@ -128,10 +128,8 @@ def stick_figures(trajectory: Trajectory, indices) -> np.ndarray:
     """
     q = np.asarray(trajectory.q)[indices]
     joints = {name: points[indices] for name, points in trajectory.joints.items()}
-    half_foot = trajectory.params.l0 / 2
-    heel = q[:, :2] - half_foot * np.stack([np.cos(q[:, 2]), np.sin(q[:, 2])], axis=1)
-    toe = q[:, :2] + half_foot * np.stack([np.cos(q[:, 2]), np.sin(q[:, 2])], axis=1)
-    ends = [(heel, toe), (joints["ankle"], joints["knee"]), (joints["knee"], joints["hip"]),
+    sole = sole_points(q, trajectory.params)
+    ends = [(sole["heel"], sole["toe"]), (joints["ankle"], joints["knee"]), (joints["knee"], joints["hip"]),
             (joints["hip"], joints["head"])]
     segments = np.zeros((len(q), 4, 2, 3))
     for k, (a, b) in enumerate(ends):
@@ -236,7 +234,7 @@ def blueprint(trajectory: Trajectory) -> rrb.Blueprint:
                                contents=["/ground/**", "/strobe/**", "/biped/planned_foot_path"],
                                eye_controls=eye, line_grid=rrb.LineGrid3D(visible=False),
                                time_ranges=up_to_cursor)
-    half_foot = 0.6 * trajectory.params.l0
+    half_foot = 1.2 * support_polygon(trajectory.params)[1]  # the plot's range: the sole's half and a fifth
 
     def plot(name, *contents, **options):
         return rrb.TimeSeriesView(name=name, origin="/plots", contents=list(contents), **options)
@@ -326,9 +324,9 @@ def log_jump(trajectory: Trajectory, stream: rr.RecordingStream, name: str) -> N
     send("/biped/zmp", at(np.append(zmp_steps, clear).astype(int)),
          rr.Points3D.columns(positions=zmp3).partition(np.append(np.ones(len(zmp_steps), int), [0] * len(clear))))
     end = min(end, trajectory.takeoff_index + 1)  # the stance's support polygon
-    half_foot = params.l0 / 2
-    polygon = [[-half_foot, 0.0, -LINK_DEPTH], [half_foot, 0.0, -LINK_DEPTH], [half_foot, 0.0, LINK_DEPTH],
-               [-half_foot, 0.0, LINK_DEPTH], [-half_foot, 0.0, -LINK_DEPTH]]
+    back, front = support_polygon(params)  # the sole's ends about its centre, the stance's origin
+    polygon = [[back, 0.0, -LINK_DEPTH], [front, 0.0, -LINK_DEPTH], [front, 0.0, LINK_DEPTH],
+               [back, 0.0, LINK_DEPTH], [back, 0.0, -LINK_DEPTH]]
     static("/biped/support_polygon", rr.LineStrips3D.from_fields(colors=[ZMP_COLOR], radii=[0.008]))
     send("/biped/support_polygon", at([0, end]), rr.LineStrips3D.columns(strips=[polygon]).partition([1, 0]))
 

@@ -13,7 +13,7 @@ from dataclasses import asdict
 from pathlib import Path
 
 from ..analysis.checks import CheckLimits
-from .book_html import JOINTS, PAPER_JUMPS, STYLE, format_value, jump_stands, value_cell
+from .book_html import JOINTS, PAPER_JUMPS, STYLE, format_value, jump_stands, robot_and_preset, value_cell
 from .figures import CAUSE_COLOURS
 
 e = html.escape
@@ -39,7 +39,8 @@ CHECKS = [
      "unilateral_contact", "{:.0f}"),
     ("required_friction", "–", "largest |R<sub>x</sub>|/R<sub>y</sub> in the stance, against the friction coefficient μ = {mu:g}",
      "friction_ok", "{:.3f}"),
-    ("zmp_inside_support", "–", "ZMP within the foot, |x<sub>ZMP</sub>| ≤ l<sub>0</sub>/2 (eq. 14 puts it at the centre)",
+    ("zmp_inside_support", "–", "ZMP within the sole, at most half the sole from its centre (l<sub>0</sub>/2 in the paper's body; eq. 14 puts it "
+     "at the centre)",
      "zmp_inside_support", None),
     ("min_point_height", "m", "lowest point of the robot over the jump: nothing below the ground", "above_ground",
      "{:.3f}"),
@@ -84,21 +85,39 @@ def _results_table(runs: dict) -> str:
             if isinstance(entry, dict):  # an extreme ("max") or the integration error's "estimate"
                 return entry.get("max", entry.get("estimate"))
             return "not estimated" if entry is None and key == "integration_error" else entry
+        robot, limits = robot_and_preset(record)
         rows.append(f"<tr><th scope='row'>{e(name)}</th><td class='text'>{e(profile)}</td>"
+                    f"<td class='text'>{e(robot)}, {e(limits)}</td>"
                     + "".join(value_cell(value(k), f) for k, _, f in columns)
                     + (value_cell(ok) if ok is not None else "<td></td>") + "</tr>")
         if paper and profile == "paper":
             paper_row = {**paper, "torso_pitch_at_apex": "almost horizontal"}
-            rows.append(f"<tr class='paper'><th scope='row'>{e(name)}: the paper</th><td></td>"
+            rows.append(f"<tr class='paper'><th scope='row'>{e(name)}: the paper</th><td></td><td></td>"
                         + "".join(value_cell(paper_row.get(k, "")) for k, _, _ in columns) + "<td></td></tr>")
-    return (f"<table id='results'><thead><tr><th>run</th><th>profile</th>{head}<th>physical checks (ok)</th></tr>"
+    return (f"<table id='results'><thead><tr><th>run</th><th>profile</th><th>robot, limits</th>{head}"
+            "<th>physical checks (ok)</th></tr>"
             f"</thead><tbody>{''.join(rows)}</tbody></table>")
 
 
 def _checks_table(runs: dict) -> str:
-    with_checks = {n: r for n, r in runs.items() if "checks" in r}
-    if not with_checks:
+    """One table of the physical checks per robot and preset (:func:`robot_and_preset`), each saying which
+    robot and limits its columns belong to, the paper's body's first; the note on the checks after them."""
+    groups = {}
+    for name, record in runs.items():
+        if "checks" in record:
+            groups.setdefault(robot_and_preset(record), {})[name] = record
+    if not groups:
         return ""
+    tables = []
+    for k, ((robot, preset), with_checks) in enumerate(sorted(groups.items(), key=lambda g: (g[0][0] != "paper", g[0]))):
+        table_id = "checks" if k == 0 else f"checks-{robot}-{preset}"
+        tables.append(f"<p class='note' id='{e(table_id)}-label'><b>Robot <code>{e(robot)}</code>, judged by the "
+                      f"<code>{e(preset)}</code> limits</b>:</p>" + _checks_of(with_checks, table_id))
+    return "\n".join(tables) + _CHECKS_NOTE
+
+
+def _checks_of(with_checks: dict, table_id: str) -> str:
+    """The checks table of ``with_checks`` (records judged by one set of limits, the first's)."""
     limits = {**asdict(CheckLimits()), **next(iter(with_checks.values()))["checks"].get("limits", {})}
     head = "".join(f"<th>{e(n)}</th>" for n in with_checks)
     rows = []
@@ -128,8 +147,12 @@ def _checks_table(runs: dict) -> str:
     ok_cells = "".join(value_cell(r["checks"].get("ok")) for r in with_checks.values())
     rows.append(f"<tr class='total'><th scope='row' class='text'><code>ok</code></th><td class='text'>all of the rows above but the "
                 f"last</td><td></td>{ok_cells}</tr>")
-    return f"""<table id='checks'><thead><tr><th>check</th><th>what it asks</th><th>unit</th>{head}</tr></thead>
-<tbody>{''.join(rows)}</tbody></table>
+    return f"""<table id='{e(table_id)}'><thead><tr><th>check</th><th>what it asks</th><th>unit</th>{head}</tr></thead>
+<tbody>{''.join(rows)}</tbody></table>"""
+
+
+#: What the checks tables' rows mean, after them.
+_CHECKS_NOTE = """
 <p class='note'><b>Why <code>takeoff_force_continuous</code> fails for the paper's profile.</b> The paper's CoM
 acceleration (eq. 12) ends the stance at ÿ<sub>cm</sub> = g, so the ground still pushes with
 R<sub>y</sub> = m(ÿ<sub>cm</sub> + g) = 2mg at the instant of takeoff, and the force drops to zero in no time: the
