@@ -232,7 +232,7 @@ def test_every_number_says_its_robot_and_preset_and_the_h1_has_its_own_checks_an
     runs = {"config1": _jump(checks=paper_checks),
             "h1_jump": _jump(robot="h1", preset="h1", foot_horizontal_distance=0.161, checks=h1_checks,
                              designed={"D": 0.1, "feasible": False, "margin": -0.171, "binding": "hip flexion max"},
-                             replay_3d={"stood": False, "why": "the pelvis rolled +0.4 rad"})}
+                             dynamics={"replay_3d": {"stood": False, "why": "the pelvis rolled +0.4 rad"}})}
     assert robot_and_preset(runs["config1"]) == ("paper", "paper_scale")
     assert robot_and_preset(runs["h1_jump"]) == ("h1", "h1")
     assert robot_and_preset({"checks": {"limits": asdict(scaled(PRESETS["h1"], 2.0))}}) == ("paper", "custom")

@@ -253,7 +253,8 @@ def _h1_summary(runs: dict) -> str:
         parts.append(f"The paper's method finds no jump of {designed.get('D', 0):g} m that passes every check "
                      f"(the best misses by {-designed.get('margin', float('nan')):.2f} of a limit, "
                      f"{e(str(designed.get('binding')))}).")
-    replay = record.get("replay_3d") if isinstance(record.get("replay_3d"), dict) else None
+    dynamics = record.get("dynamics") if isinstance(record.get("dynamics"), dict) else {}
+    replay = dynamics.get("replay_3d") if isinstance(dynamics.get("replay_3d"), dict) else None
     if replay:
         parts.append("In the untouched 3D model it " + ("**stands**." if replay.get("stood") else
                      f"**falls** ({e(str(replay.get('why')))})."))
