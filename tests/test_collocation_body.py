@@ -143,3 +143,48 @@ def test_the_rest_torso_is_two_rows_and_the_papers_key_is_unchanged():
     small = {"nodes": (2, 2, 2)}
     rows = [Transcription(Parameters(), Problem(**small, **extra)).opti.ng for extra in ({}, {"rest_torso": 0.3})]
     assert rows[1] == rows[0] + 2
+
+
+def test_the_sole_bernstein_coefficients_are_the_interval_quartic_and_bound_it():
+    """The Bernstein form of the transcription's height over one interval is its quartic (to rounding), its
+    end coefficients the ends' heights, and the quartic lies within its coefficients' range throughout."""
+    from math import comb
+
+    from biped.analysis.collocation.interpolation import position_weights
+    from biped.analysis.collocation.transcription import sole_bernstein
+
+    rng = np.random.default_rng(5)
+    x = np.linspace(0.0, 1.0, 401)
+    for _ in range(50):
+        y0, v0, a0, am, a1 = rng.normal(0.0, [0.02, 0.5, 30.0, 30.0, 30.0])
+        h = rng.uniform(0.005, 0.05)
+        b = np.array(sole_bernstein(y0, v0, a0, am, a1, h))
+        y = y0 + x * h * v0 + h ** 2 * position_weights(x, a0, am, a1)
+        form = sum(b[j] * comb(4, j) * x ** j * (1 - x) ** (4 - j) for j in range(5))
+        assert np.max(np.abs(form - y)) < 1e-14
+        assert b[0] == y[0] and abs(b[4] - y[-1]) < 1e-15
+        assert b.min() - 1e-15 <= y.min() and y.max() <= b.max() + 1e-15
+
+
+def test_the_sole_hull_is_rows_of_the_flight_only_and_the_papers_key_is_unchanged():
+    """sole_hull: b3 in the flight's first interval, b1 in its last, b1..b3 between (the others hold by the
+    takeoff and touchdown); off by default, the program and the problem's key as without it."""
+    from biped.analysis.collocation.transcription import Transcription
+
+    with pytest.raises(TypeError, match="sole_hull"):
+        Problem(sole_hull=1)
+    assert "sole_hull" not in Problem().as_dict() and Problem(sole_hull=True).as_dict()["sole_hull"] is True
+    for flight in (2, 5):
+        small = {"nodes": (2, flight, 2)}
+        rows = [Transcription(Parameters(), Problem(**small, sole_hull=on)).opti.ng for on in (False, True)]
+        assert rows[1] == rows[0] + 2 + 3 * (flight - 2)
+
+
+def test_the_robots_problems_rest_upright_and_the_papers_are_the_bounds():
+    from biped.analysis.collocation import bound
+    from biped.robots import optimal
+
+    assert optimal.problems("paper", 0.5) == bound.problems(0.5)
+    for robust in (True, False):
+        for p in optimal.problems("h1", 0.2, robust=robust):
+            assert p.rest_torso == optimal.REST_TORSO and p.sole_hull and p.limits == PRESETS["h1"]

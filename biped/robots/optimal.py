@@ -12,6 +12,13 @@ the robot's, then the farthest jump), and then on the problem's own mesh from th
 posture, the stages on the full mesh take IPOPT thousands of iterations or end infeasible. Its robust
 design keeps the ZMP a quarter of the sole inside its ends and the rest within a quarter of the sole of its
 centre, as the paper's body's 0.05 m of its 0.2 m sole.
+
+A robot other than the paper's stands upright where the jump starts and ends (:data:`REST_TORSO`): the H1's
+hip extends to -pi/2, and with the torso free at rest its farthest jump ends the landing with the torso
+thrown back to horizontal, a rest of the planar model that no robot stands in. That farther jump grazes the
+ground before touchdown, so its flight's sole is held above the ground throughout each interval
+(:attr:`~biped.analysis.collocation.problem.Problem.sole_hull`), not only at the points the checks' samples
+fall between.
 """
 
 from __future__ import annotations
@@ -29,6 +36,10 @@ from .registry import H1_CROUCH, robot, robot_parameters
 #: m, the H1's first stages solve the least effort for this travel (module docstring).
 H1_START_TRAVEL = 0.1
 
+#: rad, a robot other than the paper's starts and ends its jump with the torso within this of upright
+#: (:attr:`~biped.analysis.collocation.problem.Problem.rest_torso`; module docstring).
+REST_TORSO = 0.3
+
 #: intervals per phase (stance, flight, landing) of the H1's first, coarse solve (module docstring).
 H1_COARSE = (6, 5, 6)
 
@@ -42,11 +53,14 @@ def problems(name: str, distance: float | None = None, limits: CheckLimits | Non
              nodes: tuple | None = None, landing_grf: float | None = None) -> list[Problem]:
     """:func:`biped.analysis.collocation.bound.problems` for robot ``name`` (``limits`` None: its own
     preset); for a robot other than the paper's, the robust ZMP margin and rest offset are a quarter of its
-    sole (module docstring). The torso is free at rest (``rest_torso`` None): the H1's farthest jump then
-    ends its landing with the torso lying back (docs/robots.md)."""
+    sole, and every problem rests upright (:data:`REST_TORSO`) with its flight's sole above the ground
+    throughout (``sole_hull``; module docstring)."""
     limits = preset(robot(name).limits) if limits is None else limits
     stages = bound.problems(distance, limits=limits, robust=robust, nodes=nodes, landing_grf=landing_grf)
-    if name == "paper" or not robust:
+    if name == "paper":
+        return stages
+    stages = [replace(p, rest_torso=REST_TORSO, sole_hull=True) for p in stages]
+    if not robust:
         return stages
     quarter = sole_length(parameters(name)) / 4
     return [replace(p, margins=replace(p.margins, zmp=quarter), rest_offset=quarter) for p in stages]

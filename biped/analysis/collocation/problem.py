@@ -172,6 +172,11 @@ class Problem:
     rest_torso : rad, the torso within this of upright (phi3 = pi/2) where the jump starts and where the
         landing ends (None: anywhere its hip's range lets it; a robot whose hip extends to -pi/2, the H1's,
         then ends its landing with the torso lying back).
+    sole_hull : in flight the sole's height, flat (phi0 = 0), is a quartic in time over each interval; held
+        >= 0 throughout it by its Bernstein coefficients (the quartic lies within their hull:
+        :func:`~biped.analysis.collocation.transcription.sole_bernstein`), not only at the collocation and
+        check points, where a foot grazing the ground before touchdown can dip below it between them
+        (False: at the points only).
     durations : ((min, max) s) per phase.
     tol : IPOPT's tolerance; max_iter its iteration limit.
     """
@@ -189,6 +194,7 @@ class Problem:
     contact_points: tuple = (0.875, 0.95, 0.99)
     rest_offset: float | None = None
     rest_torso: float | None = None
+    sole_hull: bool = False
     durations: tuple = ((0.1, 0.5), (0.1, 1.0), (0.3, 1.5))
     tol: float = 1e-6
     max_iter: int = 1500
@@ -219,6 +225,8 @@ class Problem:
         if self.rest_torso is not None and not (isinstance(self.rest_torso, (int, float))
                                                 and math.isfinite(self.rest_torso) and 0 <= self.rest_torso < math.pi / 2):
             raise ValueError(f"rest_torso: {self.rest_torso!r} must be None or an angle in [0, pi/2), rad")
+        if not isinstance(self.sole_hull, bool):
+            raise TypeError(f"sole_hull: {self.sole_hull!r} is not a bool")
         if len(self.durations) != 3 or any(not (0 < lo < hi) for lo, hi in self.durations):
             raise ValueError(f"durations: {self.durations!r} must be three (min, max) with 0 < min < max")
         if not self.tol > 0 or not (isinstance(self.max_iter, int) and self.max_iter > 0):
@@ -238,5 +246,6 @@ class Problem:
                 "flight_force": self.flight_force, "contact_points": list(self.contact_points),
                 "rest_offset": self.rest_offset, "durations": [list(d) for d in self.durations],
                 "tol": self.tol, "max_iter": self.max_iter,
-                **({} if self.rest_torso is None else {"rest_torso": self.rest_torso})}
+                **({} if self.rest_torso is None else {"rest_torso": self.rest_torso}),
+                **({"sole_hull": True} if self.sole_hull else {})}
 

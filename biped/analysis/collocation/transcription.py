@@ -125,6 +125,17 @@ def dynamics_functions(params: Parameters, b: Bounds):
     return residual, inverse
 
 
+def sole_bernstein(y0, v0, a0, am, a1, h):
+    """The Bernstein coefficients (b0..b4) over x in [0, 1] of the height y(x h) = y0 + x h v0 + h^2 P(x) of
+    the transcription's motion over one interval (P: :func:`~biped.analysis.collocation.interpolation.position_weights`
+    of the quadratic acceleration through a0, am, a1), a quartic in x: y(x) = sum_j b_j C(4, j) x^j (1 - x)^(4 - j),
+    so min_j b_j <= y <= max_j b_j throughout (exact: b0 = y(0), b4 = y(1)). NumPy numbers or CasADi symbols."""
+    c1, c2 = -3 * a0 + 4 * am - a1, 2 * a0 - 4 * am + 2 * a1
+    m = (y0, h * v0, h ** 2 * a0 / 2, h ** 2 * c1 / 6, h ** 2 * c2 / 12)  # the monomials' coefficients
+    return (m[0], m[0] + m[1] / 4, m[0] + m[1] / 2 + m[2] / 6, m[0] + 3 * m[1] / 4 + m[2] / 2 + m[3] / 4,
+            m[0] + m[1] + m[2] + m[3] + m[4])
+
+
 def mesh(problem: Problem, p: int):
     """Phase ``p``'s interval widths (fractions of its duration) and its node times as fractions, 0 to 1."""
     widths = problem.widths(p)
@@ -326,7 +337,19 @@ class Transcription:
             for c in extra:  # a fraction of the interval
                 self.check_point(support, S[:, k] + c * h * V[:, k] + h ** 2 * position_weights(c, a0, am, a1),
                                  V[:, k] + h * velocity_weights(c, a0, am, a1), quadratic(c, a0, am, a1))
+            if problem.sole_hull and not support:
+                self._sole_hull(k, n, S[1, k] - self.bounds.foot[1], V[1, k], a0[1], am[1], a1[1], h)
             self.effort = self.effort + h / 6 * (ca.sumsqr(U[:, k]) + 4 * ca.sumsqr(Um[:, k]) + ca.sumsqr(U[:, k + 1]))
+
+    def _sole_hull(self, k: int, n: int, y0, v0, a0, am, a1, h) -> None:
+        """Flight interval k of n: the sole's height (flat) >= 0 throughout it, by its inner Bernstein
+        coefficients (:func:`sole_bernstein`; b0, b4 are its nodes' heights, held already), scaled by 1e3 as
+        the touchdown (the checks allow 1e-9 m below the ground). In the first interval b1 = b0 + h v0 / 4 and
+        b2 = b0 + h v0 / 2 + h^2 a0 / 12 hold by the takeoff (on the ground at rest, y0'' >= 0), in the last
+        b3 and b2 by the touchdown: stated again they would be redundant rows, active at the solution."""
+        b = sole_bernstein(y0, v0, a0, am, a1, h)
+        inner = (3,) if k == 0 else (1,) if k == n - 1 else (1, 2, 3)
+        self.within(0.0, 1e3 * self.ca.vertcat(*(b[j] for j in inner)), INF)
 
     def _phase_ends(self, name: str, n: int, x: PhaseVariables) -> None:
         """The conditions at a phase's ends: the stance from rest and unloading at takeoff, the touchdown
