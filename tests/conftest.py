@@ -144,3 +144,14 @@ def pytest_sessionfinish(session, exitstatus):
     if left:
         print(f"\nthe tests left files in the checkout: {left}", file=sys.stderr)
         session.exitstatus = 1
+
+
+@pytest.fixture(scope="session")
+def rerun_env(tmp_path_factory):
+    """Environment for the ``rerun`` CLI: its own config and data folders, analytics off (no banner,
+    nothing sent, the user's own settings untouched)."""
+    home = tmp_path_factory.mktemp("rerun-home")
+    env = dict(os.environ, XDG_CONFIG_HOME=str(home / "config"), XDG_DATA_HOME=str(home / "data"))
+    rerun = str(Path(sys.executable).with_name("rerun"))
+    subprocess.run([rerun, "analytics", "disable"], env=env, capture_output=True, check=True, timeout=60)
+    return env

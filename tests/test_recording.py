@@ -26,16 +26,6 @@ RERUN = str(Path(sys.executable).with_name("rerun"))
 CASES = ["config1-paper", "config2-zero-force"]  # zero-force: the ZMP is undefined at takeoff
 
 
-@pytest.fixture(scope="session")
-def rerun_env(tmp_path_factory):
-    """Environment for the ``rerun`` CLI: its own config and data folders, analytics off (no banner,
-    nothing sent, the user's own settings untouched)."""
-    home = tmp_path_factory.mktemp("rerun-home")
-    env = dict(os.environ, XDG_CONFIG_HOME=str(home / "config"), XDG_DATA_HOME=str(home / "data"))
-    subprocess.run([RERUN, "analytics", "disable"], env=env, capture_output=True, check=True, timeout=60)
-    return env
-
-
 @pytest.fixture(scope="module", params=CASES)
 def recorded(request, tmp_path_factory):
     """(trajectory, path of its .rrd, reader)."""

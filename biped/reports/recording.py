@@ -412,13 +412,22 @@ def save_recording(trajectory: Trajectory, path, name: str, replay=None) -> None
     ``RuntimeError`` from ``flush`` and a log line; here it is an ``OSError`` (``ENOSPC`` when the disk
     is full, also when it filled up while the file was closed, which Rerun does not report).
     """
-    stream = new_stream(name)
-    stream.save(path)
-    try:
+    def send(stream):
         stream.send_blueprint(blueprint(trajectory), make_active=True, make_default=True)
         log_jump(trajectory, stream, name)
         if replay is not None:
             log_replay(replay, stream)
+
+    save_stream(path, name, send)
+
+
+def save_stream(path, name: str, send) -> None:
+    """Open run ``name``'s stream (:func:`new_stream`) on the file ``path``, let ``send(stream)`` log to it,
+    flush and close it; a failed write is an ``OSError`` (see :func:`save_recording`)."""
+    stream = new_stream(name)
+    stream.save(path)
+    try:
+        send(stream)
         try:
             stream.flush()
         except RuntimeError as error:  # the file writer's thread failed
