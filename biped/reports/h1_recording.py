@@ -30,8 +30,18 @@ from .recording import save_stream
 GHOST_SIDE = -0.5
 #: The ghost's colour.
 GHOST_COLOR = (40, 40, 40)
+#: The darkest a mesh is drawn (:func:`shade`).
+LIGHTEST_DARK = 0.35
 #: Frames per second of the recording by default.
 FPS = 50.0
+
+
+def shade(rgba) -> np.ndarray:
+    """The drawn colour (rgba in [0, 1]) of a mesh of model colour ``rgba``: each of r, g, b lifted to
+    :data:`LIGHTEST_DARK` + (1 - :data:`LIGHTEST_DARK`) x its value, so that the H1's black parts show their
+    shape under the viewer's light instead of a silhouette; alpha kept."""
+    rgba = np.clip(np.asarray(rgba, dtype=float), 0.0, 1.0)
+    return np.append(LIGHTEST_DARK + (1.0 - LIGHTEST_DARK) * rgba[:3], rgba[3])
 
 
 def frame_indices(t, fps: float = FPS) -> np.ndarray:
@@ -71,7 +81,7 @@ def log_h1(stream: rr.RecordingStream, model, run, plan=None, fps: float = FPS) 
     positions, quaternions = poses(model, run.qpos[frames], drawn.geoms)
     for k, body in enumerate(drawn.bodies):
         path = f"/h1/{k:02d}_{body}"
-        colour = np.round(255 * np.clip(drawn.colours[k], 0, 1)).astype(np.uint8)
+        colour = np.round(255 * shade(drawn.colours[k])).astype(np.uint8)
         static(path, rr.Mesh3D(vertex_positions=drawn.vertices[k], triangle_indices=drawn.faces[k],
                                albedo_factor=colour))
         stream.send_columns(path, at, rr.Transform3D.columns(translation=positions[:, k],
