@@ -31,17 +31,17 @@ GHOST_SIDE = -0.5
 #: The ghost's colour.
 GHOST_COLOR = (40, 40, 40)
 #: The darkest a mesh is drawn (:func:`shade`).
-LIGHTEST_DARK = 0.35
+DARKEST = 0.35
 #: Frames per second of the recording by default.
 FPS = 50.0
 
 
 def shade(rgba) -> np.ndarray:
     """The drawn colour (rgba in [0, 1]) of a mesh of model colour ``rgba``: each of r, g, b lifted to
-    :data:`LIGHTEST_DARK` + (1 - :data:`LIGHTEST_DARK`) x its value, so that the H1's black parts show their
+    :data:`DARKEST` + (1 - :data:`DARKEST`) x its value, so that the H1's black parts show their
     shape under the viewer's light instead of a silhouette; alpha kept."""
     rgba = np.clip(np.asarray(rgba, dtype=float), 0.0, 1.0)
-    return np.append(LIGHTEST_DARK + (1.0 - LIGHTEST_DARK) * rgba[:3], rgba[3])
+    return np.append(DARKEST + (1.0 - DARKEST) * rgba[:3], rgba[3])
 
 
 def frame_indices(t, fps: float = FPS) -> np.ndarray:
