@@ -60,7 +60,7 @@ TOOLS := tools/run_notebook.py matplotlibrc
 RUN_FILES := $(sort $(wildcard notebooks/runs/*/*.yaml))
 # The longest notebooks' runs first, so that `make -j` does not end on one long run while the other cores
 # idle (durations: tools/report_timings.py reports); notebooks not named here come after, in order.
-LONGEST_FIRST := 08_safe_jump 05_jump_map 09_optimal_jump 01_derivation 06_obstacle_jump 07_dynamics 03_flight_and_jump
+LONGEST_FIRST := 08_safe_jump 10_h1_jump 05_jump_map 09_optimal_jump 01_derivation 06_obstacle_jump 07_dynamics 03_flight_and_jump
 ORDERED_RUN_FILES := $(foreach nb,$(LONGEST_FIRST),$(filter notebooks/runs/$(nb)/%,$(RUN_FILES)))
 ORDERED_RUN_FILES += $(filter-out $(ORDERED_RUN_FILES),$(RUN_FILES))
 RUN_NAMES := $(basename $(notdir $(ORDERED_RUN_FILES)))

@@ -165,3 +165,19 @@ def test_safe_jump_notebook_wrote_its_products(smoke_reports):
     assert set(data.files) == {"t", "q", "qd", "phase", "torque", "grf"}
     for path in ("recordings/safe_jump.rrd", "animations/safe_jump.gif", "runs/safe_jump_far.json"):
         assert (smoke_reports / path).exists()
+
+
+def test_h1_notebook_wrote_its_record_under_its_robot_and_preset(smoke_reports):
+    """Notebook 10: its record names robot and preset; the lumped H1 weighs what the MJCF weighs and its CoM is
+    MuJoCo's subtree_com (to 1e-9); the bound, when it converged, carries its checks and its 3D verdict."""
+    record = json.loads((smoke_reports / "runs" / "h1_jump.json").read_text())
+    assert (record["robot"], record["preset"]) == ("h1", "h1")
+    lumped = record["lumped"]
+    assert abs(sum(lumped["mass"]) - lumped["mjcf_mass"]) < 1e-9 and lumped["com_error_vs_subtree_com"] < 1e-9
+    assert (smoke_reports / "figures" / "h1_lumped_body_h1_jump.png").stat().st_size > 1000
+    assert record["designed"]["robot"] == "h1" and isinstance(record["designed"]["feasible"], bool)
+    if record["solver"]["converged"]:
+        assert "ankle_range_ok" in record["checks"] and isinstance(record["dynamics"]["landing"]["stands"], bool)
+        assert (smoke_reports / "figures" / "h1_replay_h1_jump.png").stat().st_size > 1000
+    results = json.loads((smoke_reports / "results.json").read_text())
+    assert results["runs"]["h1_jump"]["robot"] == "h1"

@@ -60,7 +60,7 @@ AFTER = {"09_optimal_jump": ("08_safe_jump",)}
 #: The notebooks in order of their smoke runs' length, longest first (notebook 8 first all the same: notebook
 #: 9, the longest, waits for it), so that the parallel smoke build does not end on one long run while the
 #: other cores idle; notebooks not named come after, in order. The seconds: docs/speed.md.
-SMOKE_LONGEST_FIRST = ("08_safe_jump", "09_optimal_jump", "07_dynamics", "01_derivation", "03_flight_and_jump",
+SMOKE_LONGEST_FIRST = ("08_safe_jump", "09_optimal_jump", "10_h1_jump", "07_dynamics", "01_derivation", "03_flight_and_jump",
                        "05_jump_map", "06_obstacle_jump", "02_support_phase", "04_calibration")
 
 
