@@ -80,12 +80,14 @@ def draw_stick(ax, q, params, alpha: float = 1.0, lw: float = 2.0, colours=LINK_
     ax.plot(*np.array([p["knee"], p["hip"]]).T, "o", color="k", ms=2.5 * lw / 2, alpha=alpha)
 
 
-def _ground(ax, x0: float, x1: float) -> None:
+def draw_ground(ax, x0: float, x1: float) -> None:
+    """The ground, y = 0, from x0 to x1 (m), with a band below it."""
     ax.axhline(0.0, color="#8c6d31", lw=1.5)
     ax.fill_between([x0, x1], [-0.05, -0.05], [0, 0], color="#8c6d31", alpha=0.2, lw=0)
 
 
-def _legend_links(ax) -> None:
+def legend_links(ax) -> None:
+    """A legend of the four links' colours in the upper left of ``ax``."""
     for name, colour in LINK_COLOURS.items():
         ax.plot([], [], color=colour, lw=2, label=name)
     ax.legend(loc="upper left", fontsize=8)
@@ -118,8 +120,8 @@ def fig_support_sticks(trajectory, title: str, count: int = 8):
     for n, k in enumerate(idx):
         draw_stick(ax, r.q[k], r.params, alpha=0.25 + 0.75 * n / (count - 1))
     ax.plot(r.com[: r.takeoff_index + 1, 0], r.com[: r.takeoff_index + 1, 1], "k--", lw=1, label="CoM path")
-    _ground(ax, -0.6, 0.8)
-    _legend_links(ax)
+    draw_ground(ax, -0.6, 0.8)
+    legend_links(ax)
     ax.set(xlabel="x (m)", ylabel="y (m)", title=title)
     ax.set_aspect("equal")
     return fig
@@ -164,7 +166,7 @@ def fig_jump_sticks(trajectory, title: str, count: int = 9, extent=JUMP_EXTENT):
         xmin, xmax = float(np.min(r.q[:, X])) - 0.5, float(np.max(r.q[:, X])) + 0.5
     else:
         xmin, xmax = extent[:2]
-    _ground(ax, xmin, xmax)
+    draw_ground(ax, xmin, xmax)
     start, end = float(r.foot[0, 0]), float(r.foot[-1, 0])
     y = -0.15
     ax.annotate("", (end, y), (start, y), arrowprops={"arrowstyle": "<->", "color": "C1", "lw": 1.5})
@@ -172,7 +174,7 @@ def fig_jump_sticks(trajectory, title: str, count: int = 9, extent=JUMP_EXTENT):
     ax.plot([end, end], [y, 0], color="C1", lw=0.8)
     ax.text((start + end) / 2, y - 0.02, f"foot travel {end - start:.3f} m", color="C1", ha="center", va="top",
             fontsize=9)
-    _legend_links(ax)
+    legend_links(ax)
     ax.set(xlabel="x (m)", ylabel="y (m)", title=title)
     ax.set_aspect("equal")
     if extent is not None:
