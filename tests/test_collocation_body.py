@@ -116,7 +116,9 @@ def test_the_posture_guess_stands_on_its_sole_and_carries_the_foot(h1_params):
 def test_the_h1s_bound_converges_from_its_crouch_within_its_own_limits(h1_params):
     """The lumped H1's farthest jump under its h1 limits (checks' margins), on the coarse mesh: from the
     crouch in stages, converged, every constraint held, the ankle angle inside the H1's range, and far
-    short of the paper's body (which jumps over 1.6 m with the same motors at 29 kg)."""
+    short of the paper's body (which jumps over 1.6 m with the same motors at 29 kg); it starts and ends
+    upright over the sole's centre, and resampled at dt it passes every h1 check (above the ground too)."""
+    from biped.analysis.checks import check_jump
     from biped.analysis.collocation.reading import active_constraints, trajectory
     from biped.analysis.collocation.transcription import constraint_violation
     from biped.model.samples import ankle_angle
@@ -126,12 +128,19 @@ def test_the_h1s_bound_converges_from_its_crouch_within_its_own_limits(h1_params
     (solution,) = optimal.solve("h1", [problem])
     assert solution.converged and solution.solver["coarse"]["converged"]
     assert constraint_violation(h1_params, problem, solution) < 1e-7
-    assert 0.05 < solution.travel < 0.5
+    assert 0.0 < solution.travel < 0.5
     r = trajectory(solution, optimal.parameters("h1"))
     angle = ankle_angle(r.q)
     lim = PRESETS["h1"]
     assert lim.ankle_min - 1e-6 <= angle.min() and angle.max() <= lim.ankle_max + 1e-6
     assert "ankle torque" in active_constraints(solution, h1_params, problem)
+    assert problem.sole_hull and check_jump(r, lim)["ok"]
+    fx = foot_centre_offset(h1_params)[0]
+    for i, centre in ((0, 0.0), (-1, solution.travel)):
+        s = solution.s[i]
+        assert abs(s[5] - np.pi / 2) <= optimal.REST_TORSO + 1e-6
+        assert np.max(np.abs(solution.s[:, 5] - np.pi / 2)) <= optimal.TORSO_RANGE + 1e-6
+        assert abs(dynamics.com_x(s, h1_params, np.sin, np.cos) - centre) <= problem.rest_offset + 1e-6
 
 
 def test_the_rest_torso_is_two_rows_and_the_papers_key_is_unchanged():
@@ -180,7 +189,18 @@ def test_the_sole_hull_is_rows_of_the_flight_only_and_the_papers_key_is_unchange
         assert rows[1] == rows[0] + 2 + 3 * (flight - 2)
 
 
-def test_the_robots_problems_rest_upright_and_the_papers_are_the_bounds():
+def test_the_torso_range_is_a_row_at_every_node_and_midpoint_and_the_papers_key_is_unchanged():
+    from biped.analysis.collocation.transcription import Transcription
+
+    with pytest.raises(ValueError, match="torso_range"):
+        Problem(torso_range=0.0)
+    assert "torso_range" not in Problem().as_dict() and Problem(torso_range=1.0).as_dict()["torso_range"] == 1.0
+    nodes = (2, 3, 4)
+    rows = [Transcription(Parameters(), Problem(nodes=nodes, torso_range=r)).opti.ng for r in (None, 1.0)]
+    assert rows[1] == rows[0] + sum(2 * n + 1 for n in nodes)
+
+
+def test_the_robots_problems_rest_upright_and_the_papers_are_the_bounds(h1_params):
     from biped.analysis.collocation import bound
     from biped.robots import optimal
 
@@ -188,3 +208,5 @@ def test_the_robots_problems_rest_upright_and_the_papers_are_the_bounds():
     for robust in (True, False):
         for p in optimal.problems("h1", 0.2, robust=robust):
             assert p.rest_torso == optimal.REST_TORSO and p.sole_hull and p.limits == PRESETS["h1"]
+            assert p.torso_range == optimal.TORSO_RANGE
+            assert p.rest_offset == pytest.approx(0.25 * (h1_params.heel + h1_params.toe), abs=1e-15)

@@ -10,15 +10,18 @@ checks, docs/robots.md), so its bound starts from :data:`~biped.robots.registry.
 :data:`H1_COARSE`, in stages (the least effort for :data:`H1_START_TRAVEL` within wide limits, then within
 the robot's, then the farthest jump), and then on the problem's own mesh from that answer: from the
 posture, the stages on the full mesh take IPOPT thousands of iterations or end infeasible. Its robust
-design keeps the ZMP a quarter of the sole inside its ends and the rest within a quarter of the sole of its
-centre, as the paper's body's 0.05 m of its 0.2 m sole.
+design keeps the ZMP a quarter of the sole inside its ends, as the paper's body's 0.05 m of its 0.2 m sole.
 
-A robot other than the paper's stands upright where the jump starts and ends (:data:`REST_TORSO`): the H1's
-hip extends to -pi/2, and with the torso free at rest its farthest jump ends the landing with the torso
-thrown back to horizontal, a rest of the planar model that no robot stands in. That farther jump grazes the
-ground before touchdown, so its flight's sole is held above the ground throughout each interval
-(:attr:`~biped.analysis.collocation.problem.Problem.sole_hull`), not only at the points the checks' samples
-fall between.
+A robot other than the paper's, robust or not, stands where the jump starts and ends: upright
+(:data:`REST_TORSO`) with its CoM within a quarter of the sole of the sole's centre; and its torso stays
+within :data:`TORSO_RANGE` of upright throughout. The H1's hip extends to -pi/2, and with the torso free its
+farthest jump ends the landing with the torso thrown back to horizontal; with the torso bounded at rest
+only, it swings the torso back past horizontal in the landing and comes up again, and with the CoM anywhere
+over the sole too it starts and ends with the CoM near the heel. None of it is a motion a robot stands
+through (the 3D H1 of :mod:`biped.mujoco.h1_replay` falls back off its heels from such a start, and follows
+a landing leaning back 0.85 rad, docs/h1-replay.md). Its flight's sole is held above the ground throughout each interval
+(:attr:`~biped.analysis.collocation.problem.Problem.sole_hull`): a farther jump grazes the ground before
+touchdown and dips below it between the points the checks' samples fall between.
 """
 
 from __future__ import annotations
@@ -40,6 +43,10 @@ H1_START_TRAVEL = 0.1
 #: (:attr:`~biped.analysis.collocation.problem.Problem.rest_torso`; module docstring).
 REST_TORSO = 0.3
 
+#: rad, a robot other than the paper's keeps its torso within this of upright throughout its jump
+#: (:attr:`~biped.analysis.collocation.problem.Problem.torso_range`; module docstring).
+TORSO_RANGE = 1.0
+
 #: intervals per phase (stance, flight, landing) of the H1's first, coarse solve (module docstring).
 H1_COARSE = (6, 5, 6)
 
@@ -52,18 +59,20 @@ def parameters(name: str) -> Parameters:
 def problems(name: str, distance: float | None = None, limits: CheckLimits | None = None, robust: bool = True,
              nodes: tuple | None = None, landing_grf: float | None = None) -> list[Problem]:
     """:func:`biped.analysis.collocation.bound.problems` for robot ``name`` (``limits`` None: its own
-    preset); for a robot other than the paper's, the robust ZMP margin and rest offset are a quarter of its
-    sole, and every problem rests upright (:data:`REST_TORSO`) with its flight's sole above the ground
-    throughout (``sole_hull``; module docstring)."""
+    preset); for a robot other than the paper's, every problem rests upright (:data:`REST_TORSO`) with its
+    CoM within a quarter of the sole of the sole's centre, keeps its torso within :data:`TORSO_RANGE` of
+    upright and its flight's sole above the ground throughout (``sole_hull``), and the robust ZMP margin is a
+    quarter of the sole (module docstring)."""
     limits = preset(robot(name).limits) if limits is None else limits
     stages = bound.problems(distance, limits=limits, robust=robust, nodes=nodes, landing_grf=landing_grf)
     if name == "paper":
         return stages
-    stages = [replace(p, rest_torso=REST_TORSO, sole_hull=True) for p in stages]
+    quarter = sole_length(parameters(name)) / 4
+    stages = [replace(p, rest_offset=quarter, rest_torso=REST_TORSO, torso_range=TORSO_RANGE, sole_hull=True)
+              for p in stages]
     if not robust:
         return stages
-    quarter = sole_length(parameters(name)) / 4
-    return [replace(p, margins=replace(p.margins, zmp=quarter), rest_offset=quarter) for p in stages]
+    return [replace(p, margins=replace(p.margins, zmp=quarter)) for p in stages]
 
 
 def start(name: str) -> tuple[Guess, float | None, str]:

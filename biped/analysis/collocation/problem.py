@@ -22,7 +22,8 @@ within their ranges, and the ankle angle phi1 - phi0 where the limits narrow it 
 node and midpoint with the design margins of :class:`Margins`, and between them: at more points per
 interval (:attr:`Problem.check_points`, ``support_points``, ``contact_points``) on the inverse dynamics of
 the interpolated motion, which is what the checks compute on the resampled optimum; in flight that motion
-must also need no ground force (within :attr:`Problem.flight_force`).
+must also need no ground force (within :attr:`Problem.flight_force`). With :attr:`Problem.sole_hull` the
+flight's sole is above the ground throughout each interval, not only at the points.
 
 **Problems.** ``"travel"``: maximize x_L (with a small effort term, :data:`EFFORT_WEIGHT`, that makes
 the optimum unique where travel does not fix it); ``"effort"``: minimize the integral of
@@ -172,11 +173,15 @@ class Problem:
     rest_torso : rad, the torso within this of upright (phi3 = pi/2) where the jump starts and where the
         landing ends (None: anywhere its hip's range lets it; a robot whose hip extends to -pi/2, the H1's,
         then ends its landing with the torso lying back).
+    torso_range : rad, the torso within this of upright at every node and midpoint of every phase (None:
+        anywhere its hip's range lets it; the H1's farthest jumps swing it back past horizontal in the
+        landing, ``rest_torso`` or not).
     sole_hull : in flight the sole's height, flat (phi0 = 0), is a quartic in time over each interval; held
         >= 0 throughout it by its Bernstein coefficients (the quartic lies within their hull:
         :func:`~biped.analysis.collocation.transcription.sole_bernstein`), not only at the collocation and
-        check points, where a foot grazing the ground before touchdown can dip below it between them
-        (False: at the points only).
+        check points, where a foot grazing the ground before touchdown can dip below it between them; and
+        the foot's height and rate continuous at takeoff scaled by 1e3 as at the touchdown, so that the
+        flight starts on the ground to 1e-11 m (False: at the points only, the takeoff held to 1e-8).
     durations : ((min, max) s) per phase.
     tol : IPOPT's tolerance; max_iter its iteration limit.
     """
@@ -194,6 +199,7 @@ class Problem:
     contact_points: tuple = (0.875, 0.95, 0.99)
     rest_offset: float | None = None
     rest_torso: float | None = None
+    torso_range: float | None = None
     sole_hull: bool = False
     durations: tuple = ((0.1, 0.5), (0.1, 1.0), (0.3, 1.5))
     tol: float = 1e-6
@@ -225,6 +231,9 @@ class Problem:
         if self.rest_torso is not None and not (isinstance(self.rest_torso, (int, float))
                                                 and math.isfinite(self.rest_torso) and 0 <= self.rest_torso < math.pi / 2):
             raise ValueError(f"rest_torso: {self.rest_torso!r} must be None or an angle in [0, pi/2), rad")
+        if self.torso_range is not None and not (isinstance(self.torso_range, (int, float))
+                                                 and math.isfinite(self.torso_range) and 0 < self.torso_range < math.pi):
+            raise ValueError(f"torso_range: {self.torso_range!r} must be None or an angle in (0, pi), rad")
         if not isinstance(self.sole_hull, bool):
             raise TypeError(f"sole_hull: {self.sole_hull!r} is not a bool")
         if len(self.durations) != 3 or any(not (0 < lo < hi) for lo, hi in self.durations):
@@ -247,5 +256,6 @@ class Problem:
                 "rest_offset": self.rest_offset, "durations": [list(d) for d in self.durations],
                 "tol": self.tol, "max_iter": self.max_iter,
                 **({} if self.rest_torso is None else {"rest_torso": self.rest_torso}),
+                **({} if self.torso_range is None else {"torso_range": self.torso_range}),
                 **({"sole_hull": True} if self.sole_hull else {})}
 

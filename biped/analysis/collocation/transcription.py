@@ -243,6 +243,8 @@ class Transcription:
         ``loaded`` False: the ground force is zero there by construction (the takeoff), unbounded."""
         self.equal(self.residual(s, v, a, u, f))
         self.limits_at(support, s, v, u, f if loaded else None)
+        if self.problem.torso_range is not None:  # near upright throughout
+            self.within(np.pi / 2 - self.problem.torso_range, s[5], np.pi / 2 + self.problem.torso_range)
         # the foot: its accelerations zero where it is fixed (support), its angle's in flight (flat, eq. 3:
         # with phi0 = phi0' = 0 at takeoff and phi0'' = 0 at every node and midpoint, the quadratic
         # acceleration keeps phi0 = 0 throughout; the ankle torque is then what the foot's equation needs);
@@ -299,9 +301,12 @@ class Transcription:
         self.within(lo, self.T[p], hi)
         if self.phases:  # the junction: state and torques continuous
             before, free = self.phases[-1], x.free
-            # (the landing's foot is the flight's end by the touchdown conditions)
-            self.equal(x.S[free, 0] - before.S[free, -1])
-            self.equal(x.V[free, 0] - before.V[free, -1])
+            # (the landing's foot is the flight's end by the touchdown conditions); with the sole's hull the
+            # foot's height and its rate at takeoff scaled by 1e3 as at the touchdown: the flight's sole leaves
+            # the ground within 1e-11 m of it
+            scale = self.ca.DM([1.0, 1e3, 1.0, 1.0, 1.0, 1.0]) if self.problem.sole_hull and name == "flight" else None
+            for state, was in ((x.S[free, 0], before.S[free, -1]), (x.V[free, 0], before.V[free, -1])):
+                self.equal(state - was if scale is None else scale * (state - was))
             self.equal(x.U[:, 0] - before.U[:, -1])
         self._intervals(p, name, x)
         for k in range(n + 1):
