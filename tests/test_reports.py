@@ -16,10 +16,10 @@ def test_results_json_keys_and_types(smoke_reports):
     results = json.loads((smoke_reports / "results.json").read_text())
     assert set(results["runs"]) == {"config1", "config2", "config1_zero_force", "config2_zero_force",
                                     "config1_landing", "config2_landing", "safe_jump", "safe_jump_far",
-                                    "optimal_jump"}
+                                    "optimal_jump", "h1_jump"}
     for name, run in results["runs"].items():
-        if name == "optimal_jump":  # the collocation's record (notebook 9): tests/test_optimal.py
-            continue
+        if name in ("optimal_jump", "h1_jump"):  # the collocation's records (notebooks 9, 10): tests/test_optimal.py,
+            continue                            # tests/test_notebooks.py
         assert list(run["parameters"]) == PARAMETER_NAMES == list(Parameters.names())
         assert isinstance(run["parameters"]["profile"], str)
         assert all(isinstance(v, float) for k, v in run["parameters"].items() if k != "profile")
