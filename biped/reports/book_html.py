@@ -36,7 +36,9 @@ STYLE = """<style>
 
 def format_value(value, fmt="{}") -> str:
     """A record's value as text: ``fmt`` for a float (a dash where not finite), pass / FAILED for a flag,
-    a range "a–b" for a list."""
+    a range "a–b" for a list, a dash for None (a value the record has not got)."""
+    if value is None:
+        return "–"
     if isinstance(value, bool):
         return "pass" if value else "FAILED"
     if isinstance(value, float):
