@@ -287,6 +287,16 @@ def test_active_constraints_name_what_is_at_its_bound():
                       torque_mid=np.zeros((9, 3)), force=force, force_mid=force.copy(), travel=0.0, effort=0.0,
                       solver={"converged": True})
     assert active_constraints(sol, PARAMS) == {"knee torque": "stance"}
+    # the rest's bounds at the ends and the torso's range throughout (phi3 = 1.4: 0.171 rad from upright)
+    from dataclasses import replace
+
+    from biped.analysis.collocation.dynamics import com_x
+    offset = com_x(s[0], PARAMS, np.sin, np.cos)
+    held = Problem(rest_torso=0.171, torso_range=0.171, rest_offset=abs(offset) * 1.005)
+    found = active_constraints(sol, PARAMS, held)
+    assert found["torso range"] == "stance, flight, landing" and found["rest torso"] == "start, end"
+    assert found["rest CoM offset"] == "start, end"  # the landing's sole centre at travel 0, as the stance's
+    assert "rest torso" not in active_constraints(sol, PARAMS, replace(held, rest_torso=0.3))
 
 
 # -- the collocation in parts (issue 25) ----------------------------------------------------------------

@@ -15,7 +15,7 @@ from ...model.kinematics import (body_accelerations, body_coordinates, body_velo
                                  sole_length)
 from ...model.parameters import Parameters
 from ..inverse_dynamics import JOINTS, joint_loads
-from .dynamics import accelerations, flexion, joint_rates, sole_moment
+from .dynamics import accelerations, com_x, flexion, joint_rates, sole_moment
 from .interpolation import position_weights, quadratic, velocity_weights
 from .problem import PHASE_CODES, PHASES, Problem
 from .solution import Solution
@@ -179,6 +179,8 @@ def active_constraints(solution: Solution, params: Parameters, problem: Problem 
                 for kind, value in (("torque", abs(u[j])), ("speed", abs(rate[j])), ("power", abs(u[j] * rate[j]))):
                     if value >= (1 - within) * keep * getattr(lim, f"{joint}_{kind}"):
                         note(f"{joint} {kind}", name)
+            if problem.torso_range is not None and abs(s[5] - math.pi / 2) >= (1 - within) * problem.torso_range:
+                note("torso range", name)
             knee, hip = flexion(s)
             for label, x, lo, hi in (("knee flexion", knee, lim.knee_min, lim.knee_max),
                                      ("hip flexion", hip, lim.hip_min, lim.hip_max)):
@@ -196,8 +198,23 @@ def active_constraints(solution: Solution, params: Parameters, problem: Problem 
                     note("friction", name)
                 if abs(sole_moment(f, foot_centre_offset(params))) >= (1 - within) * (sole_length(params) / 2 - margin.zmp) * f[1]:
                     note("ZMP at the foot's end", name)
+    _note_rest(solution, params, problem, within, note)
     for p, (name, (lo, hi)) in enumerate(zip(PHASES, problem.durations)):
         d = solution.durations[p]
         if d <= lo * (1 + within) or d >= hi * (1 - within):
             note(f"{name} duration", f"{d:.3f} s")
     return {k: ", ".join(v) for k, v in found.items()}
+
+
+def _note_rest(solution: Solution, params: Parameters, problem: Problem, within: float, note) -> None:
+    """:func:`active_constraints`' rests: the CoM within ``rest_offset`` of the sole's centre and the torso
+    within ``rest_torso`` of upright, at the stance's first node ("start") and the landing's last ("end")."""
+    ends = (("start", phase_nodes(solution, PHASE_CODES[0])[0], 0.0),
+            ("end", phase_nodes(solution, PHASE_CODES[2])[-1], solution.travel))
+    for label, k, centre in ends:
+        s = solution.s[k]
+        offset = com_x(s, params, np.sin, np.cos) - centre  # the stance's sole centre at 0, the landing's at x_L
+        if problem.rest_offset is not None and abs(offset) >= (1 - within) * problem.rest_offset:
+            note("rest CoM offset", label)
+        if problem.rest_torso is not None and abs(s[5] - math.pi / 2) >= (1 - within) * problem.rest_torso:
+            note("rest torso", label)
