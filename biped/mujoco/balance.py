@@ -23,8 +23,9 @@ COP_MARGIN = 0.01
 def capture_offset(q, qd, params):
     """The capture point's offset from the sole's centre, m: xi = x + xdot / omega, omega = sqrt(g / y), with
     (x, y) the CoM minus the sole's centre (the foot flat: its CoM less :func:`foot_centre_offset`) and xdot
-    its velocity against the foot's, from body coordinates q, qd ((12,) or (N, 12)) and the controller's masses ``params``; a float or (N,). A linear inverted
-    pendulum on the foot comes to rest over it when xi = 0; xi < 0: it would fall back over the heel."""
+    its velocity against the foot's, from body coordinates q, qd ((12,) or (N, 12)) and the controller's
+    masses ``params``; a float or (N,). A linear inverted pendulum on the foot comes to rest over it when
+    xi = 0; xi < 0: it would fall back over the heel."""
     m = com_weights(params)
     cx, cy = foot_centre_offset(params)  # the foot's CoM from the sole's centre, the foot flat
     q, qd = np.asarray(q, dtype=float), np.asarray(qd, dtype=float)
