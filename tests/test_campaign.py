@@ -220,6 +220,26 @@ def test_the_foot_placement_keeps_the_ankle_where_the_plan_has_it_seen_from_the_
     assert np.allclose(placement_reference(unreachable, now, p), unreachable)
 
 
+def test_the_ground_reference_puts_the_ankle_at_the_plans_height_above_the_floor():
+    """placement_reference with ``rise``: the CoM over the ankle ``rise`` m higher than the plan's, its
+    horizontal offset and the foot's references the plan's; ground_rise is the CoM's height error, bounded
+    by GROUND_RISE; rise 0 is the reference without it, bit for bit."""
+    from biped.mujoco.placement import GROUND_RISE, com_over_ankle, ground_rise, placement_reference
+
+    p = Parameters.configuration(1)
+    plan = np.array([0.3, 0.4, 0.05, 1.1, 1.2, -0.7])  # MuJoCo's qpos: foot x, y, pitch, ankle, knee, hip
+    now = plan.copy()
+    now[5] += 0.1  # the torso turned
+    assert np.array_equal(placement_reference(plan, now, p, 0.0), placement_reference(plan, now, p))
+    for rise in (-0.03, 0.02):
+        out = placement_reference(plan, now, p, rise)
+        target = com_over_ankle(plan, np.zeros(6), p)[0] + np.array([0.0, rise])
+        assert np.allclose(com_over_ankle(out, np.zeros(6), p)[0], target, atol=1e-12)
+        assert np.allclose(out[:3], plan[:3]) and np.sum(out[2:6]) == pytest.approx(np.sum(now[2:6]), abs=1e-12)
+    assert ground_rise(0.70, 0.72) == pytest.approx(-0.02, abs=1e-15)
+    assert ground_rise(0.60, 0.72) == -GROUND_RISE and ground_rise(0.80, 0.72) == GROUND_RISE
+
+
 def test_without_a_plan_the_closed_loop_keeps_the_plans_clock(landing_jump):
     """A jump with no landing plan to re-plan by (the collocation optimum's case): nothing is re-planned,
     the robot weighs itself, and an early touchdown (the landing floor 1 cm higher) keeps the plan's

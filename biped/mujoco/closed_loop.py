@@ -81,11 +81,12 @@ from ..engine.landing import LandingPlan, landing_gap, simulate_landing
 from ..engine.stance import PhaseMotion
 from ..engine.trajectory import FLIGHT, LANDING, STANCE, Trajectory
 from ..errors import JumpError
+from ..model.kinematics import centre_of_mass
 from ..model.momentum import centroidal_angular_momentum
 from .balance import BALANCE, COP_MARGIN, ankle_torque_bound, capture_offset
-from .gains import CLOSED_LOOP_TRACKING, HOLD, Gains
+from .gains import CLOSED_LOOP_COMPLIANT, CLOSED_LOOP_TRACKING, HOLD, Gains
 from .mjcf import build, generalized
-from .placement import com_over_ankle, flight_time_scale, placement_reference, rescaled_flight
+from .placement import com_over_ankle, flight_time_scale, ground_rise, placement_reference, rescaled_flight
 from .plan import interpolate, plan_arrays
 from .replay import HOLD_TIME
 from .soft_landing import (Admittance, LandingOffset, approach_lift, contact_gains, landing_from, lowered,
@@ -128,6 +129,9 @@ class ClosedLoopOptions:
         torque, which assumes the floor's push and tips the foot in the air, is left out.
     approach_speed : m/s, without a plan, the foot is held over the plan's in the flight's last approach so
         that it comes down to the plan's touchdown no faster than this (None: the plan's approach).
+    ground_reference : with ``place_foot``, the ankle placed at the plan's height above the takeoff floor
+        rather than the plan's height under the measured CoM (:func:`biped.mujoco.placement.ground_rise`):
+        the foot then comes down on the plan's approach whatever the CoM's height error.
     """
 
     feedback: Gains = CLOSED_LOOP_TRACKING
@@ -148,6 +152,7 @@ class ClosedLoopOptions:
     contact_return: float = 8.0
     replan_landing: bool = False
     approach_speed: float | None = None  # m/s (:func:`biped.mujoco.soft_landing.approach_lift`)
+    ground_reference: bool = False
 
     def __post_init__(self):
         if not (np.isfinite(self.contact_stiffness) and 0 < self.contact_stiffness <= 1):
@@ -162,6 +167,13 @@ class ClosedLoopOptions:
             value = getattr(self, name)
             if value is not None and not (np.isfinite(value) and value > 0):
                 raise ValueError(f"{name}: {value!r} must be a positive number")
+
+
+#: The closed loop for a jump without a landing plan (the collocation's optimum, notebook 9): the compliant
+#: support gains (:data:`biped.mujoco.gains.CLOSED_LOOP_COMPLIANT`, which an actuation delay of 2 ms does not
+#: set chattering), the foot kept on the floor from an early touchdown (``contact_reference``) and placed
+#: at the plan's height above the floor in flight (``ground_reference``). docs/mujoco.md measures each part.
+OPTIMUM_LANDING = ClosedLoopOptions(feedback=CLOSED_LOOP_COMPLIANT, contact_reference=True, ground_reference=True)
 
 
 def _compose(params, gap, parts, landing_info=None) -> Trajectory:
@@ -199,6 +211,7 @@ class ClosedLoop:
         self.params = trajectory.params
         self.own = trajectory if plan_params is self.params else replace(trajectory, params=plan_params)
         self.arrays = plan_arrays(trajectory)  # (t, qpos, qvel, torque, phase, capture offset) being followed
+        self.com_height = centre_of_mass(self.own.q, plan_params)[:, 1]  # m, the plan's CoM sample by sample
         phase = self.arrays[4]
         self.takeoff_k = int(np.count_nonzero(phase == STANCE)) - 1
         k = self.takeoff_k + 1
@@ -341,7 +354,9 @@ class ClosedLoop:
         reference, rate = qpos_plan[j].copy(), qvel_plan[j]
         d, touching = seen.data, seen.contacts.foot
         if self.options.place_foot and self.plan is None and self.stage == "flight" and not touching and phase_plan[j] == FLIGHT:
-            reference = placement_reference(reference, d.qpos, self.plan_params)
+            rise = (ground_rise(float(centre_of_mass(seen.q, self.plan_params)[0, 1]), float(self.com_height[j]))
+                    if self.options.ground_reference else 0.0)
+            reference = placement_reference(reference, d.qpos, self.plan_params, rise)
         if (self.options.contact_reference and self.plan is None and self.stage == "flight" and not touching
                 and phase_plan[j] == LANDING):  # a late floor: the landing's ankle torque would tip the foot in the air
             ff = np.array([0.0, ff[1], ff[2]])

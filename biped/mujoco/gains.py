@@ -70,3 +70,11 @@ HOLD = Gains()
 #: (docs/optimal.md measures both).
 CLOSED_LOOP_TRACKING = replace(LANDING_TRACKING, kp_flight=(100.0, *LANDING_TRACKING.kp_flight[1:]),
                                kd_flight=(1.0, *LANDING_TRACKING.kd_flight[1:]))
+#: :data:`CLOSED_LOOP_TRACKING` with the support's stiffness a quarter and its damping a tenth (kp 500 /
+#: 500 / 250 N m/rad, kd 10 / 10 / 5 N m s/rad), the flight's as they are. At the stiff support gains an
+#: actuation delay of 1.4-2 ms (the campaign draws up to 2 ms) makes the knee's loop chatter with the foot's
+#: contact: the knee torque swings between its limits every few ms, the foot leaves the floor in the
+#: countermovement and the robot falls (docs/mujoco.md); the damping is what the delay destabilises.
+CLOSED_LOOP_COMPLIANT = replace(CLOSED_LOOP_TRACKING,
+                                kp_support=tuple(0.25 * k for k in CLOSED_LOOP_TRACKING.kp_support),
+                                kd_support=tuple(0.1 * k for k in CLOSED_LOOP_TRACKING.kd_support))

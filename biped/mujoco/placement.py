@@ -13,6 +13,8 @@ from ..model.kinematics import centre_of_mass, com_chain
 
 #: The flight's clock is scaled by at most this fraction either way (:func:`flight_time_scale`).
 MAX_FLIGHT_RESCALE = 0.15
+#: m, the largest correction of the ankle's height against the measured CoM (:func:`ground_rise`).
+GROUND_RISE = 0.05
 
 
 def flight_time_scale(q, qd, trajectory: Trajectory, params) -> float:
@@ -45,9 +47,11 @@ def rescaled_flight(arrays, takeoff: float, scale: float):
     return t, qpos, qvel, tau, phase, xi
 
 
-def placement_reference(reference, qpos, params) -> np.ndarray:
+def placement_reference(reference, qpos, params, rise: float = 0.0) -> np.ndarray:
     """The flight's joint reference (MuJoCo's qpos, (6,)) that puts the ankle where the plan's sample
-    ``reference`` has it **seen from the CoM**, with the torso where it is now (``qpos``, measured).
+    ``reference`` has it **seen from the CoM**, with the torso where it is now (``qpos``, measured), and
+    ``rise`` m higher under it (the CoM over the ankle ``rise`` m more: :func:`ground_rise` puts the ankle at
+    the plan's height above the floor instead of the plan's height under the CoM).
 
     A stance that takes off with a centroidal angular momentum a little off the plan's turns the whole
     body in flight: tracking the planned joint angles then brings the foot down early or late. The CoM seen from the
@@ -60,7 +64,19 @@ def placement_reference(reference, qpos, params) -> np.ndarray:
     levels the foot by its own pitch). Where the arm cannot reach, the plan's reference is returned
     unchanged."""
     now_phi = np.cumsum(qpos[2:6])
-    return _leg_to(reference, _com_from_ankle(reference, params), now_phi[3], params)
+    target = _com_from_ankle(reference, params)
+    if rise:
+        target = target + np.array([0.0, rise])
+    return _leg_to(reference, target, now_phi[3], params)
+
+
+def ground_rise(measured_com_height: float, planned_com_height: float, limit: float = GROUND_RISE) -> float:
+    """m, the CoM's measured height over the floor less the plan's at the same sample, within +-``limit``:
+    added to the CoM's height over the ankle (:func:`placement_reference`'s ``rise``), it keeps the ankle at
+    the plan's height above the takeoff floor when the CoM flies lower or higher than planned (a stance
+    that takes off slower comes down lower at the scaled clock, and the foot placed under the CoM alone then
+    meets the floor early, moving at the body's speed)."""
+    return float(np.clip(measured_com_height - planned_com_height, -limit, limit))
 
 
 def lowered_reference(reference, drop: float, params) -> np.ndarray:
