@@ -11,8 +11,8 @@ The robot *stands* when, from the plan's start to :data:`STAND_TIME` s after tou
   :data:`MAX_YAW` rad of zero;
 - the simulation has not blown up, and it lasts :data:`STAND_TIME` s past touchdown.
 
-Touchdown is the first sample with a foot on the floor after a sample with neither (a flight); a run
-without a flight touches down at the plan's start. The landing force is the largest mean of the floor's
+Touchdown is the first sample with a foot on the floor after a flight (:data:`MIN_FLIGHT` s or more with
+neither); a run without a flight touches down at the plan's start. The landing force is the largest mean of the floor's
 vertical force over :data:`LANDING_WINDOW` s after touchdown (:func:`biped.analysis.checks.averaged_peak`), in
 m g of the H1's own mass (:attr:`~biped.mujoco.h1_world.H1World.weight`). Times in s, lengths in m.
 """
@@ -37,6 +37,8 @@ MAX_ROLL = 0.3
 MAX_YAW = 0.3
 #: s, how long after touchdown the robot must stand.
 STAND_TIME = 2.0
+#: s, the shortest time with neither foot on the floor that counts as a flight (:func:`touchdown_index`).
+MIN_FLIGHT = 0.02
 #: s, the window of the landing force's mean.
 LANDING_WINDOW = 0.005
 
@@ -73,14 +75,16 @@ class H1Landing:
 
 
 def touchdown_index(run, start: int) -> int | None:
-    """The first sample from ``start`` on with a foot on the floor after one with neither; ``start`` if no
-    sample from it on is without contact; None if no foot touches again."""
+    """The first sample from ``start`` on with a foot on the floor after a flight: at least
+    :data:`MIN_FLIGHT` s with neither foot on it (a foot lifted for a few ms while the legs push is not a
+    flight); ``start`` if there is no flight; None if no foot touches again after it."""
     airborne = ~np.any(run.feet[start:], axis=1)
-    if not np.any(airborne):
-        return start
-    first = start + int(np.argmax(airborne))
-    down = np.flatnonzero(np.any(run.feet[first:], axis=1))
-    return first + int(down[0]) if len(down) else None
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], airborne.astype(np.int8), [0]])))
+    for first, stop in zip(edges[::2], edges[1::2]):  # each airborne stretch [first, stop)
+        last = min(start + stop, len(run.t) - 1)
+        if run.t[last] - run.t[start + first] >= MIN_FLIGHT:
+            return start + int(stop) if start + stop < len(run.t) else None
+    return start
 
 
 def _broken(world, run, k: int, torso_error: float) -> str | None:
