@@ -52,7 +52,8 @@ loop. The robot's fall or standing is judged from MuJoCo's state by :func:`biped
 
 - in flight the knee and hip follow :func:`biped.mujoco.placement.placement_reference`: the plan's ankle
   seen from the measured CoM, with the torso where it is (the stance's small H_cm error then turns the
-  torso, not the leg);
+  torso, not the leg); with ``ground_reference``, at the plan's height above the floor instead of under
+  the CoM (:data:`OPTIMUM_LANDING` has it);
 - at takeoff the flight's clock is **scaled to the measured ballistic CoM**
   (:func:`biped.mujoco.placement.flight_time_scale`), and the landing follows it;
 - the landing **keeps the (scaled) plan's clock**, early or late: the foot that touches a few mm early on
