@@ -240,6 +240,29 @@ def test_the_ground_reference_puts_the_ankle_at_the_plans_height_above_the_floor
     assert ground_rise(0.60, 0.72) == -GROUND_RISE and ground_rise(0.80, 0.72) == GROUND_RISE
 
 
+def test_the_ground_reference_brings_the_foot_down_on_the_plans_touchdown(landing_jump):
+    """A torso 10 % heavier or lighter flies lower or higher than the plan: with the foot placed under the
+    CoM alone it meets the floor off the (scaled) plan's touchdown, moving at more than 1 m/s; with
+    ``ground_reference`` it comes down slower (0.9), and for the heavier torso within 2 ms of the scaled
+    plan's touchdown at under 0.2 m/s."""
+    from biped.mujoco.closed_loop import ClosedLoopOptions, closed_loop_landing
+
+    j = landing_jump
+    speed = {}
+    for factor in (0.9, 1.1):
+        for ground in (False, True):
+            landed, info = closed_loop_landing(j, None, torque_limit=[80.0, 600.0, 400.0], hold_time=0.3,
+                                               options=ClosedLoopOptions(ground_reference=ground),
+                                               torso_mass_factor=factor)
+            run, k = landed.run, landed.window.start
+            off, td = j.t[j.takeoff_index], j.t[j.touchdown_index]
+            planned = off + info["flight_time_scale"] * (td - off)
+            speed[factor, ground] = (abs(run.qd[k - 1, 1]), abs(run.t[k] - planned))
+    assert speed[0.9, False][0] > 1.0 and speed[1.1, False][0] > 1.0
+    assert speed[0.9, True][0] < 0.8 * speed[0.9, False][0]
+    assert speed[1.1, True][0] < 0.2 and speed[1.1, True][1] <= 0.002 < speed[1.1, False][1]
+
+
 def test_without_a_plan_the_closed_loop_keeps_the_plans_clock(landing_jump):
     """A jump with no landing plan to re-plan by (the collocation optimum's case): nothing is re-planned,
     the robot weighs itself, and an early touchdown (the landing floor 1 cm higher) keeps the plan's
