@@ -174,20 +174,24 @@ def test_the_h1_stands_with_its_commands_two_milliseconds_late(world):
 
 
 def test_touchdown_follows_a_flight_not_a_foot_lifted_for_a_few_ms():
-    """h1_verdict.touchdown_index: a 2 ms lift while the legs push is no flight; the touchdown is the first
-    contact after MIN_FLIGHT s or more with neither foot down; a flight that never ends has none."""
+    """h1_verdict.touchdown_index: a 2 ms lift while the legs push (the feet 1 mm up) is no flight; the
+    touchdown is the first contact after both feet are LIFT_HEIGHT over the floor; a flight that never ends
+    has none."""
     from types import SimpleNamespace
     t = np.arange(0.0, 1.0, 0.001)
     feet = np.ones((len(t), 2), dtype=bool)
-    feet[100:102] = False                      # 2 ms lift
-    feet[300:500] = False                      # the flight, 0.2 s
+    clearance = np.zeros(len(t))
+    feet[100:102], clearance[100:102] = False, 0.001  # 2 ms lift
+    feet[300:500], clearance[310:490] = False, 0.05    # the flight, 0.2 s
     run = SimpleNamespace(t=t, feet=feet)
-    assert hv.touchdown_index(run, 0) == 500
-    assert hv.touchdown_index(run, 400) == 500  # judged from inside the flight
-    assert hv.touchdown_index(SimpleNamespace(t=t, feet=np.ones((len(t), 2), dtype=bool)), 0) == 0
+    assert hv.touchdown_index(run, 0, clearance) == 500
+    assert hv.touchdown_index(run, 400, clearance) == 500  # judged from inside the flight
+    grounded = np.ones((len(t), 2), dtype=bool)
+    assert hv.touchdown_index(SimpleNamespace(t=t, feet=grounded), 0, np.zeros(len(t))) == 0
     short = feet.copy()
     short[300:500] = True
-    assert hv.touchdown_index(SimpleNamespace(t=t, feet=short), 0) == 0  # only the 2 ms lift: no flight
+    low = np.where(np.arange(len(t)) < 200, clearance, 0.0)
+    assert hv.touchdown_index(SimpleNamespace(t=t, feet=short), 0, low) == 0  # only the 2 ms lift: no flight
     endless = feet.copy()
     endless[300:] = False
-    assert hv.touchdown_index(SimpleNamespace(t=t, feet=endless), 0) is None
+    assert hv.touchdown_index(SimpleNamespace(t=t, feet=endless), 0, np.where(t > 0.31, 0.05, clearance)) is None

@@ -11,8 +11,9 @@ The robot *stands* when, from the plan's start to :data:`STAND_TIME` s after tou
   :data:`MAX_YAW` rad of zero;
 - the simulation has not blown up, and it lasts :data:`STAND_TIME` s past touchdown.
 
-Touchdown is the first sample with a foot on the floor after a flight (:data:`MIN_FLIGHT` s or more with
-neither); a run without a flight touches down at the plan's start. The landing force is the largest mean of the floor's
+Touchdown is the first sample with a foot on the floor after a flight (both feet
+:data:`biped.mujoco.sim.LIFT_HEIGHT` over the floor, as in the planar replays); a run without a flight
+touches down at the plan's start. The landing force is the largest mean of the floor's
 vertical force over :data:`LANDING_WINDOW` s after touchdown (:func:`biped.analysis.checks.averaged_peak`), in
 m g of the H1's own mass (:attr:`~biped.mujoco.h1_world.H1World.weight`). Times in s, lengths in m.
 """
@@ -26,6 +27,7 @@ import numpy as np
 
 from ..analysis.checks import averaged_peak
 from ..model.kinematics import PHI
+from .sim import LIFT_HEIGHT
 
 #: m, the pelvis's lowest height of a robot standing (the keyframe ``home`` has it at 0.98 m).
 MIN_PELVIS_HEIGHT = 0.6
@@ -37,8 +39,6 @@ MAX_ROLL = 0.3
 MAX_YAW = 0.3
 #: s, how long after touchdown the robot must stand.
 STAND_TIME = 2.0
-#: s, the shortest time with neither foot on the floor that counts as a flight (:func:`touchdown_index`).
-MIN_FLIGHT = 0.02
 #: s, the window of the landing force's mean.
 LANDING_WINDOW = 0.005
 
@@ -74,17 +74,29 @@ class H1Landing:
                 for name, value in self.__dict__.items()}
 
 
-def touchdown_index(run, start: int) -> int | None:
-    """The first sample from ``start`` on with a foot on the floor after a flight: at least
-    :data:`MIN_FLIGHT` s with neither foot on it (a foot lifted for a few ms while the legs push is not a
-    flight); ``start`` if there is no flight; None if no foot touches again after it."""
-    airborne = ~np.any(run.feet[start:], axis=1)
-    edges = np.flatnonzero(np.diff(np.concatenate([[0], airborne.astype(np.int8), [0]])))
-    for first, stop in zip(edges[::2], edges[1::2]):  # each airborne stretch [first, stop)
-        last = min(start + stop, len(run.t) - 1)
-        if run.t[last] - run.t[start + first] >= MIN_FLIGHT:
-            return start + int(stop) if start + stop < len(run.t) else None
-    return start
+def feet_clearance(world, qpos) -> np.ndarray:
+    """The feet's lowest point over the floor, m, (N,), at each of the run's ``qpos`` (N, nq)
+    (:meth:`~biped.mujoco.h1_world.H1World.lowest_foot_point`)."""
+    d = world.data()
+    out = np.empty(len(qpos))
+    for k, row in enumerate(qpos):
+        d.qpos[:] = row
+        mujoco.mj_kinematics(world.model, d)
+        out[k] = world.lowest_foot_point(d)
+    return out
+
+
+def touchdown_index(run, start: int, clearance) -> int | None:
+    """The first sample from ``start`` on with a foot on the floor after the flight: after the first sample
+    with both feet :data:`biped.mujoco.sim.LIFT_HEIGHT` over the floor (``clearance``, (N,) m: the planar
+    replays' rule; a foot lifted for a few ms while the legs push is not a flight); ``start`` if there is
+    no flight; None if no foot touches again after it."""
+    up = np.flatnonzero(np.asarray(clearance)[start:] > LIFT_HEIGHT)
+    if not len(up):
+        return start
+    lift = start + int(up[0])
+    down = np.flatnonzero(np.any(run.feet[lift:], axis=1))
+    return lift + int(down[0]) if len(down) else None
 
 
 def _broken(world, run, k: int, torso_error: float) -> str | None:
@@ -111,7 +123,7 @@ def judge(world, run, plan_start: float = 0.0) -> H1Landing:
     start = int(np.searchsorted(run.t, plan_start - 1e-12))
     if start >= len(run.t):
         raise ValueError(f"run: ends at {run.t[-1]:.3f} s, before the plan's start {plan_start} s")
-    touchdown = touchdown_index(run, start)
+    touchdown = touchdown_index(run, start, feet_clearance(world, run.qpos))
     end = len(run.t) if touchdown is None else int(np.searchsorted(run.t, run.t[touchdown] + STAND_TIME - 1e-9)) + 1
     torso_error = np.remainder(run.q[:, PHI[3]] - run.planned_torso + np.pi, 2 * np.pi) - np.pi  # in [-pi, pi)
     why, fall = None, None
